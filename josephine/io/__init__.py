@@ -1,0 +1,1 @@
+"""Reading and writing case files: field files, time directories, function-object output."""
