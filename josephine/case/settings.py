@@ -1,0 +1,339 @@
+"""The case's dictionaries validated once into typed records with SI units.
+
+Each `read_*` function documents its dictionary's keywords in a Usage table; defaults are
+those of the table. Nothing downstream of this module sees dictionary text.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from josephine.case.dictionary import parse_file
+from josephine.case.reader import REQUIRED, DictReader
+from josephine.errors import JosephineError
+
+DIM_VELOCITY = (0, 1, -1, 0, 0, 0, 0)
+DIM_ACCELERATION = (0, 1, -2, 0, 0, 0, 0)
+DIM_DENSITY = (1, -3, 0, 0, 0, 0, 0)
+DIM_KINEMATIC_VISCOSITY = (0, 2, -1, 0, 0, 0, 0)
+DIM_DYNAMIC_VISCOSITY = (1, -1, -1, 0, 0, 0, 0)
+
+# c0 = MACH_FACTOR * maxVelocity when only the expected velocity is given (the paper: c0 at
+# least ten times the largest velocity, so that density varies by less than 1 %).
+MACH_FACTOR = 10.0
+
+
+def read_dictionary(case: Path, relative: str) -> DictReader:
+    path = case / relative
+    if not path.is_file():
+        raise JosephineError(f"cannot find {relative} in case '{case}'", file=str(path))
+    return DictReader(parse_file(path), relative)
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FunctionObjectSettings:
+    name: str
+    type: str
+    reader: DictReader  # the type's own keywords are read by the function object itself
+
+
+@dataclass(frozen=True)
+class ControlSettings:
+    """system/controlDict.
+
+    | keyword        | meaning                                             | default       |
+    |----------------|-----------------------------------------------------|---------------|
+    | startFrom      | startTime or latestTime                             | latestTime    |
+    | startTime      | start time (s) when startFrom is startTime          | 0             |
+    | endTime        | end time (s)                                        | required      |
+    | deltaT         | time step (s): fixed, or the first one if adjusted  | required      |
+    | adjustTimeStep | choose dt from the CFL, viscous and force limits    | yes           |
+    | maxCo          | acoustic Courant number (c + |u|) dt / eps          | 0.2           |
+    | maxDeltaT      | upper bound on the adjusted dt (s)                  | 1             |
+    | writeControl   | timeStep, runTime or adjustableRunTime              | adjustableRunTime |
+    | writeInterval  | steps (timeStep) or seconds between written times   | required      |
+    | writeFormat    | binary or ascii                                     | binary        |
+    | timePrecision  | significant digits of time-directory names          | 6             |
+    | functions      | function objects (probes, ...)                      | none          |
+    """
+
+    start_from: str
+    start_time: float
+    end_time: float
+    delta_t: float
+    adjust_time_step: bool
+    max_co: float
+    max_delta_t: float
+    write_control: str
+    write_interval: float
+    binary: bool
+    time_precision: int
+    functions: list[FunctionObjectSettings] = field(default_factory=list)
+
+
+WRITE_CONTROLS = ("timeStep", "runTime", "adjustableRunTime")
+
+
+def read_control(case: Path) -> ControlSettings:
+    r = read_dictionary(case, "system/controlDict")
+    r.string("application", "josephineSolver")
+    start_from = r.word("startFrom", ("startTime", "latestTime"), "latestTime")
+    start_time = r.scalar("startTime", 0.0, non_negative=True)
+    end_time = r.scalar("endTime", REQUIRED, positive=True)
+    delta_t = r.scalar("deltaT", REQUIRED, positive=True)
+    adjust = r.switch("adjustTimeStep", True)
+    max_co = r.scalar("maxCo", 0.2, positive=True)
+    max_delta_t = r.scalar("maxDeltaT", 1.0, positive=True)
+    write_control = r.word("writeControl", WRITE_CONTROLS, "adjustableRunTime")
+    if write_control == "timeStep":
+        write_interval = float(r.integer("writeInterval", REQUIRED, minimum=1))
+    else:
+        write_interval = r.scalar("writeInterval", REQUIRED, positive=True)
+    binary = r.word("writeFormat", ("binary", "ascii"), "binary") == "binary"
+    precision = r.integer("timePrecision", 6, minimum=1)
+    functions = []
+    fo = r.subdict("functions", None)
+    if fo is not None:
+        for name, sub in fo.subdicts():
+            functions.append(FunctionObjectSettings(name, sub.string("type"), sub))
+        fo.finish()
+    if end_time <= start_time and start_from == "startTime":
+        raise r.error("endTime", f"endTime {end_time:g} must be after startTime {start_time:g}")
+    r.finish()
+    return ControlSettings(
+        start_from, start_time, end_time, delta_t, adjust, max_co, max_delta_t,
+        write_control, write_interval, binary, precision, functions,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SchemeSettings:
+    """system/sphSchemes.
+
+    | keyword     | meaning                                                    | default  |
+    |-------------|------------------------------------------------------------|----------|
+    | kernel      | gaussian (eq. 2, cut at 3 eps)                             | gaussian |
+    | epsOverDx   | smoothing length eps over the particle spacing dx          | 1.33     |
+    | densityFlux | rusanov (eq. 4), rusanovHydrostatic (the same flux on the  | rusanov  |
+    |             | departure from hydrostatic density), or none               |          |
+    | viscosity   | morris (eq. 4, dissipative sign); dropped when mu = 0       | morris   |
+    """
+
+    kernel: str
+    eps_over_dx: float
+    density_flux: str
+    viscosity: str
+
+
+def read_schemes(case: Path) -> SchemeSettings:
+    r = read_dictionary(case, "system/sphSchemes")
+    s = SchemeSettings(
+        kernel=r.word("kernel", ("gaussian",), "gaussian"),
+        eps_over_dx=r.scalar("epsOverDx", 1.33, positive=True),
+        density_flux=r.word("densityFlux", ("rusanov", "rusanovHydrostatic", "none"), "rusanov"),
+        viscosity=r.word("viscosity", ("morris",), "morris"),
+    )
+    r.finish()
+    return s
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SolutionSettings:
+    """system/sphSolution.
+
+    | keyword       | meaning                                                   | default |
+    |---------------|-----------------------------------------------------------|---------|
+    | integrator    | midpoint, heun, ssprk3 or rk4                             | rk4     |
+    | viscousNumber | dt <= viscousNumber eps^2 / nu                            | 0.125   |
+    | forceNumber   | dt <= forceNumber sqrt(eps / max |du/dt|)                 | 0.25    |
+    | nThreads      | threads of the numba kernels (0: NUMBA_NUM_THREADS)       | 0       |
+    """
+
+    integrator: str
+    viscous_number: float
+    force_number: float
+    n_threads: int
+
+
+def read_solution(case: Path) -> SolutionSettings:
+    from josephine.integrators.runge_kutta import TABLEAUX
+
+    r = read_dictionary(case, "system/sphSolution")
+    s = SolutionSettings(
+        integrator=r.word("integrator", tuple(TABLEAUX), "rk4"),
+        viscous_number=r.scalar("viscousNumber", 0.125, positive=True),
+        force_number=r.scalar("forceNumber", 0.25, positive=True),
+        n_threads=r.integer("nThreads", 0, minimum=0),
+    )
+    r.finish()
+    return s
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PhysicalSettings:
+    """constant/physicalProperties and constant/g.
+
+    | keyword     | meaning                                                  | default  |
+    |-------------|----------------------------------------------------------|----------|
+    | rho0        | reference density (kg/m^3)                               | 1000     |
+    | nu or mu    | kinematic (m^2/s) or dynamic (Pa s) viscosity            | 0        |
+    | c0          | numerical speed of sound (m/s)                           |          |
+    | maxVelocity | expected largest velocity (m/s): c0 = 10 maxVelocity     |          |
+    (exactly one of c0 and maxVelocity; constant/g: `value (gx gy gz);`)
+    """
+
+    rho0: float
+    mu: float
+    c0: float
+    gravity: tuple[float, float]
+
+    @property
+    def nu(self) -> float:
+        return self.mu / self.rho0
+
+
+def read_physical(case: Path) -> PhysicalSettings:
+    r = read_dictionary(case, "constant/physicalProperties")
+    rho0 = r.scalar("rho0", 1000.0, positive=True, dims=DIM_DENSITY)
+    if r.has("nu") and r.has("mu"):
+        raise r.error("mu", "give either 'nu' or 'mu', not both")
+    if r.has("mu"):
+        mu = r.scalar("mu", non_negative=True, dims=DIM_DYNAMIC_VISCOSITY)
+    else:
+        mu = rho0 * r.scalar("nu", 0.0, non_negative=True, dims=DIM_KINEMATIC_VISCOSITY)
+    if r.has("c0") == r.has("maxVelocity"):
+        raise r.error(None, "give exactly one of 'c0' (m/s) and 'maxVelocity' (m/s)")
+    if r.has("c0"):
+        c0 = r.scalar("c0", positive=True, dims=DIM_VELOCITY)
+    else:
+        c0 = MACH_FACTOR * r.scalar("maxVelocity", positive=True, dims=DIM_VELOCITY)
+    r.finish()
+    g = read_dictionary(case, "constant/g")
+    g.dimensions("dimensions", DIM_ACCELERATION)
+    value = g.vector("value", (0.0, -9.81, 0.0))
+    if len(value) == 3 and value[2] != 0.0:
+        raise g.error("value", "two-dimensional runs need gravity in the x-y plane (gz = 0)")
+    g.finish()
+    if not math.isfinite(c0):
+        raise r.error("c0", "c0 must be finite")
+    return PhysicalSettings(rho0=rho0, mu=mu, c0=c0, gravity=(value[0], value[1]))
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class WallSettings:
+    """A planar slip wall: a point on it and its unit normal pointing into the fluid."""
+
+    name: str
+    point: tuple[float, float]
+    normal: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class RegionSettings:
+    """A region filled with fluid particles: a box (min, max) or a polygon (points)."""
+
+    name: str
+    shape: str
+    points: tuple[tuple[float, float], ...]  # box: (min, max); polygon: its vertices
+    velocity: tuple[float, float]
+    surface_level: float  # hydrostatic pressure below this height
+
+
+@dataclass(frozen=True)
+class ParticleSettings:
+    """system/particleDict: what josephineParticles builds and the walls the solver mirrors.
+
+    | keyword | meaning                                                       | default  |
+    |---------|---------------------------------------------------------------|----------|
+    | dx      | lattice spacing (m)                                           | required |
+    | walls   | sub-dictionaries `name { point (x y); normal (nx ny); }`      | none     |
+    | fluid   | sub-dictionaries, one per region:                             | required |
+    |         |   type box; min (x y); max (x y);   or                        |          |
+    |         |   type polygon; points ((x y) (x y) ...);                      |          |
+    |         |   velocity (u v) [default (0 0)];                              |          |
+    |         |   surfaceLevel h [default: the region's top]: hydrostatic      |          |
+    |         |   pressure rho0 |g| (h - y) below it                           |          |
+    """
+
+    dx: float
+    walls: tuple[WallSettings, ...]
+    regions: tuple[RegionSettings, ...]
+
+
+def _plane(v: tuple[float, ...], r: DictReader, key: str) -> tuple[float, float]:
+    if len(v) == 3 and v[2] != 0.0:
+        raise r.error(key, f"keyword '{key}' must lie in the x-y plane (z = 0) in 2D runs")
+    return (v[0], v[1])
+
+
+def read_particles(case: Path) -> ParticleSettings:
+    r = read_dictionary(case, "system/particleDict")
+    dx = r.scalar("dx", REQUIRED, positive=True)
+    walls = []
+    w = r.subdict("walls", None)
+    if w is not None:
+        for name, sub in w.subdicts():
+            point = _plane(sub.vector("point"), sub, "point")
+            normal = _plane(sub.vector("normal"), sub, "normal")
+            length = math.hypot(*normal)
+            if length == 0.0:
+                raise sub.error("normal", "the wall normal must not be zero")
+            walls.append(WallSettings(name, point, (normal[0] / length, normal[1] / length)))
+            sub.finish()
+        w.finish()
+    regions = []
+    f = r.subdict("fluid")
+    for name, sub in f.subdicts():
+        shape = sub.word("type", ("box", "polygon"))
+        if shape == "box":
+            lo = _plane(sub.vector("min"), sub, "min")
+            hi = _plane(sub.vector("max"), sub, "max")
+            if not (hi[0] > lo[0] and hi[1] > lo[1]):
+                raise sub.error("max", f"box '{name}': max {hi} must exceed min {lo}")
+            points = (lo, hi)
+            top = hi[1]
+        else:
+            points = tuple(_plane(p, sub, "points") for p in sub.vectors("points"))
+            if len(points) < 3:
+                raise sub.error("points", f"polygon '{name}' needs at least 3 points")
+            top = max(p[1] for p in points)
+        velocity = _plane(sub.vector("velocity", (0.0, 0.0)), sub, "velocity")
+        level = sub.scalar("surfaceLevel", top)
+        sub.finish()
+        regions.append(RegionSettings(name, shape, points, velocity, level))
+    if not regions:
+        raise f.error(None, "'fluid' must hold at least one region")
+    f.finish()
+    r.finish()
+    return ParticleSettings(dx, tuple(walls), tuple(regions))
+
+
+@dataclass(frozen=True)
+class CaseSettings:
+    """Everything a run needs from system/ and constant/."""
+
+    root: Path
+    control: ControlSettings
+    schemes: SchemeSettings
+    solution: SolutionSettings
+    physical: PhysicalSettings
+    particles: ParticleSettings
+
+
+def read_case(case: Path) -> CaseSettings:
+    case = Path(case)
+    return CaseSettings(
+        root=case,
+        control=read_control(case),
+        schemes=read_schemes(case),
+        solution=read_solution(case),
+        physical=read_physical(case),
+        particles=read_particles(case),
+    )

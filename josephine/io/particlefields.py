@@ -1,0 +1,90 @@
+"""The particles of one time directory: one field file per quantity.
+
+| file | class       | meaning                                  | read back |
+|------|-------------|------------------------------------------|-----------|
+| x    | vectorField | position (m)                             | yes       |
+| U    | vectorField | velocity (m/s)                           | yes       |
+| rho  | scalarField | density (kg/m^3)                         | yes       |
+| m    | scalarField | mass (kg per metre of depth in 2D)       | yes       |
+| kind | labelField  | 0: fluid                                 | yes       |
+| id   | labelField  | persistent particle number               | yes       |
+| p    | scalarField | pressure (Pa) from the equation of state | no        |
+
+Vectors are written with three components (z = 0), as OpenFOAM writes them. All files of a
+time are written before its `uniform/time` (see `josephine.io.timedirs`), so a time directory
+that `list_times` returns is complete.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from josephine.errors import JosephineError
+from josephine.io.fields import read_field, write_field
+from josephine.io.timedirs import write_time_state
+from josephine.particles.state import N_STATE, POSITION, RHO, VELOCITY, Particles
+
+READ_FIELDS = ("x", "U", "rho", "m", "kind", "id")
+
+
+def _as_vectors(a: np.ndarray) -> np.ndarray:
+    return np.column_stack([a, np.zeros(len(a))])
+
+
+def write_particles(
+    time_dir: Path,
+    particles: Particles,
+    pressure: np.ndarray,
+    *,
+    binary: bool,
+    time: float,
+    index: int,
+    delta_t: float,
+) -> None:
+    """Write all particle fields of one time, then its uniform/time."""
+    location = time_dir.name
+    y = particles.y
+    fields = {
+        "x": _as_vectors(y[:, POSITION]),
+        "U": _as_vectors(y[:, VELOCITY]),
+        "rho": y[:, RHO].copy(),
+        "m": particles.m,
+        "kind": particles.kind,
+        "id": particles.id,
+        "p": pressure,
+    }
+    for name, values in fields.items():
+        write_field(time_dir / name, values, object_name=name, location=location, binary=binary)
+    write_time_state(time_dir, value=time, index=index, delta_t=delta_t)
+
+
+def read_particles(time_dir: Path) -> Particles:
+    """The particles of a time directory, with every field checked for presence and length."""
+    missing = [name for name in READ_FIELDS if not (time_dir / name).is_file()]
+    if len(missing) == len(READ_FIELDS):
+        raise JosephineError(
+            f"'{time_dir}' holds no particle fields: run josephineParticles first",
+            file=str(time_dir),
+        )
+    if missing:
+        raise JosephineError(
+            f"'{time_dir}' lacks the particle field(s) {', '.join(missing)}",
+            file=str(time_dir / missing[0]),
+        )
+    data = {name: read_field(time_dir / name) for name in READ_FIELDS}
+    n = len(data["x"])
+    for name, values in data.items():
+        expected_shape = (n, 3) if name in ("x", "U") else (n,)
+        if values.shape != expected_shape:
+            raise JosephineError(
+                f"field '{name}' holds {values.shape[0]} values of shape {values.shape[1:]}, "
+                f"expected {n} like '{time_dir / 'x'}'",
+                file=str(time_dir / name),
+            )
+    y = np.empty((n, N_STATE))
+    y[:, POSITION] = data["x"][:, :2]
+    y[:, VELOCITY] = data["U"][:, :2]
+    y[:, RHO] = data["rho"]
+    return Particles(y=y, m=data["m"], kind=data["kind"], id=data["id"])

@@ -1,0 +1,148 @@
+"""Cell lists: the fluid and ghost particles binned in square cells of side 3 eps, sorted by
+cell into one contiguous work array.
+
+Each particle's neighbours within the cut-off lie in the 3 x 3 block of cells around its own;
+since particles are sorted by cell (row-major), the three cells of a row are one contiguous
+range of the work array. The work array holds, per particle, everything a pair interaction
+reads (x, y, u, v, rho, P, c, V = m / rho) in one 64-byte row.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+from josephine.physics.eos import pressure, sound_speed
+from josephine.particles.state import RHO, U, V, X, Y
+
+# Columns of the work array.
+WX, WY, WU, WV, WRHO, WP, WC, WVOL = range(8)
+N_WORK = 8
+
+# A grid larger than this many cells per particle means particles have flown far from the rest.
+MAX_CELLS_PER_PARTICLE = 64
+
+
+class Neighbourhood(NamedTuple):
+    """Fluid and ghost particles sorted by cell.
+
+    work: (n, 8) rows sorted by cell; order[k]: the particle of row k, fluid particles first
+    (index < n_fluid) then ghosts (index n_fluid + g); cell_start: (n_cells + 1,) first row of
+    each cell; ncx, ncy: grid size; x0, y0: grid origin; inv_cell: 1 / cell side.
+    """
+
+    work: np.ndarray
+    order: np.ndarray
+    cell_start: np.ndarray
+    ncx: int
+    ncy: int
+    x0: float
+    y0: float
+    inv_cell: float
+    n_fluid: int
+
+
+@njit(cache=True)
+def _bounds(y, ghosts):
+    xmin = ymin = np.inf
+    xmax = ymax = -np.inf
+    for i in range(y.shape[0]):
+        xmin = min(xmin, y[i, X])
+        xmax = max(xmax, y[i, X])
+        ymin = min(ymin, y[i, Y])
+        ymax = max(ymax, y[i, Y])
+    for g in range(ghosts.x.shape[0]):
+        xmin = min(xmin, ghosts.x[g, 0])
+        xmax = max(xmax, ghosts.x[g, 0])
+        ymin = min(ymin, ghosts.x[g, 1])
+        ymax = max(ymax, ghosts.x[g, 1])
+    return xmin, xmax, ymin, ymax
+
+
+@njit(parallel=True, cache=True)
+def build_neighbourhood(y, m, ghosts, eos, cutoff):
+    """Bin the fluid state `y` (N, 5) with masses `m` and the `ghosts` in cells of side
+    `cutoff`, sort them by cell and fill the work array (pressure and sound speed from `eos`).
+
+    Returns (neighbourhood, ok); ok is False when the particles span more than
+    MAX_CELLS_PER_PARTICLE cells each (particles far from the rest or not finite), and the
+    neighbourhood is then empty.
+    """
+    n_fluid = y.shape[0]
+    n = n_fluid + ghosts.x.shape[0]
+    xmin, xmax, ymin, ymax = _bounds(y, ghosts)
+    inv_cell = 1.0 / cutoff
+    span_x = (xmax - xmin) * inv_cell
+    span_y = (ymax - ymin) * inv_cell
+    ok = np.isfinite(span_x) and np.isfinite(span_y)
+    ok = ok and (span_x + 1.0) * (span_y + 1.0) <= MAX_CELLS_PER_PARTICLE * n + 1024
+    if not ok:
+        empty = Neighbourhood(
+            np.empty((0, N_WORK)),
+            np.empty(0, np.int64),
+            np.zeros(1, np.int64),
+            0,
+            0,
+            0.0,
+            0.0,
+            inv_cell,
+            n_fluid,
+        )
+        return empty, False
+    ncx = int(span_x) + 1
+    ncy = int(span_y) + 1
+    cell = np.empty(n, np.int64)
+    for i in prange(n):
+        if i < n_fluid:
+            px, py = y[i, X], y[i, Y]
+        else:
+            px, py = ghosts.x[i - n_fluid, 0], ghosts.x[i - n_fluid, 1]
+        cx = min(int((px - xmin) * inv_cell), ncx - 1)
+        cy = min(int((py - ymin) * inv_cell), ncy - 1)
+        cell[i] = cy * ncx + cx
+    cell_start = np.zeros(ncx * ncy + 1, np.int64)
+    for i in range(n):
+        cell_start[cell[i] + 1] += 1
+    for c in range(ncx * ncy):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    work = np.empty((n, N_WORK))
+    for k in prange(n):
+        i = order[k]
+        if i < n_fluid:
+            work[k, WX], work[k, WY] = y[i, X], y[i, Y]
+            work[k, WU], work[k, WV] = y[i, U], y[i, V]
+            rho, mass = y[i, RHO], m[i]
+        else:
+            g = i - n_fluid
+            work[k, WX], work[k, WY] = ghosts.x[g, 0], ghosts.x[g, 1]
+            work[k, WU], work[k, WV] = ghosts.u[g, 0], ghosts.u[g, 1]
+            rho, mass = ghosts.rho[g], ghosts.m[g]
+        work[k, WRHO] = rho
+        work[k, WP] = pressure(eos, rho)
+        work[k, WC] = sound_speed(eos, rho)
+        work[k, WVOL] = mass / rho
+    nb = Neighbourhood(work, order, cell_start, ncx, ncy, xmin, ymin, inv_cell, n_fluid)
+    return nb, True
+
+
+@njit(inline="always", cache=True)
+def cell_of(nb, px, py):
+    """The (cx, cy) cell of a point, clamped to the grid."""
+    cx = int((px - nb.x0) * nb.inv_cell)
+    cy = int((py - nb.y0) * nb.inv_cell)
+    return min(max(cx, 0), nb.ncx - 1), min(max(cy, 0), nb.ncy - 1)
+
+
+@njit(inline="always", cache=True)
+def row_range(nb, cx, row):
+    """The contiguous range of work rows in cells (cx-1..cx+1, row)."""
+    gx0 = max(cx - 1, 0)
+    gx1 = min(cx + 1, nb.ncx - 1)
+    return nb.cell_start[row * nb.ncx + gx0], nb.cell_start[row * nb.ncx + gx1 + 1]

@@ -1,0 +1,50 @@
+"""SPH interpolation of particle fields at arbitrary points, eq. (3) of the paper with Shepard
+normalisation:
+
+    <f(x)> = sum_j f_j eta(x - x_j) V_j / sum_j eta(x - x_j) V_j
+
+over fluid and ghost particles. Near a slip wall the ghosts complete the kernel support, so a
+probe on the wall itself reads the mirrored field (for the pressure: the wall pressure).
+Where the kernel sum sum_j eta V_j is below DRY_THRESHOLD the point is not in the water and
+the value is 0 (gauge pressure of the air, still air).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from josephine.kernels.gaussian import kernel_value
+from josephine.neighbours.celllist import WVOL, WX, WY, cell_of, row_range
+
+DRY_THRESHOLD = 0.5
+
+
+@njit(parallel=True, cache=True)
+def interpolate(nb, kernel, points, columns, out):
+    """out[p, q] = <work[:, columns[q]]>(points[p]) for points (P, 2); returns the kernel sums."""
+    work = nb.work
+    n_points = points.shape[0]
+    n_cols = columns.shape[0]
+    sums = np.zeros(n_points)
+    for p in prange(n_points):
+        px, py = points[p, 0], points[p, 1]
+        cx, cy = cell_of(nb, px, py)
+        acc = np.zeros(n_cols)
+        total = 0.0
+        for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
+            start, end = row_range(nb, cx, row)
+            for j in range(start, end):
+                dx = px - work[j, WX]
+                dy = py - work[j, WY]
+                r2 = dx * dx + dy * dy
+                if r2 >= kernel.cutoff2:
+                    continue
+                w = kernel_value(kernel, r2) * work[j, WVOL]
+                total += w
+                for q in range(n_cols):
+                    acc[q] += w * work[j, columns[q]]
+        sums[p] = total
+        for q in range(n_cols):
+            out[p, q] = acc[q] / total if total >= DRY_THRESHOLD else 0.0
+    return sums

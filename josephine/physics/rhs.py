@@ -1,0 +1,101 @@
+"""The right-hand side of eq. (4): one fused loop over the neighbours of every fluid particle.
+
+For each fluid particle i (gather form: i sums over all its neighbours j, fluid and ghost, so
+no two threads write the same particle):
+
+    Du_i/Dt   = -1/rho_i sum_j (P_i + P_j) grad_w_ij V_j  + visc_i + g
+    Drho_i/Dt =  rho_i sum_j (u_ij + Rusanov flux) . grad_w_ij V_j
+
+with V_j = m_j / rho_j, x_ij = x_i - x_j, u_ij = u_i - u_j and grad_w_ij the kernel gradient
+(eq. 3). The optional terms come as records from `josephine.physics.terms`.
+"""
+
+from __future__ import annotations
+
+from numba import njit, prange
+
+from josephine.kernels.gaussian import dw_dr_over_r
+from josephine.neighbours.celllist import (
+    WC,
+    WP,
+    WRHO,
+    WU,
+    WV,
+    WVOL,
+    WX,
+    WY,
+    cell_of,
+    row_range,
+)
+from josephine.particles.state import RHO, U, V, X, Y
+from josephine.physics.terms import density_flux_pair, viscous_pair
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
+    """Fill dydt (N_fluid, 5) with (u, v, du/dt, dv/dt, drho/dt) and return the number of
+    pairs within the cut-off (particle interactions).
+
+    nb: the `Neighbourhood`; kernel: a `GaussianKernel`; gravity: (gx, gy) in m/s^2;
+    viscosity, density_flux: records of `josephine.physics.terms` or None. (The records are
+    arguments of their own, not fields of one record: numba's parallel loops accept a record
+    only when it is an argument of the function.)
+    """
+    work = nb.work
+    g_x, g_y = gravity
+    cut2 = kernel.cutoff2
+    n = work.shape[0]
+    pairs = 0
+    for k in prange(n):
+        i = nb.order[k]
+        if i >= nb.n_fluid:
+            continue
+        xi, yi = work[k, WX], work[k, WY]
+        ui, vi = work[k, WU], work[k, WV]
+        rho_i, p_i, c_i = work[k, WRHO], work[k, WP], work[k, WC]
+        ax = 0.0
+        ay = 0.0
+        visc_x = 0.0
+        visc_y = 0.0
+        div = 0.0
+        flux = 0.0
+        count = 0
+        cx, cy = cell_of(nb, xi, yi)
+        for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
+            start, end = row_range(nb, cx, row)
+            for j in range(start, end):
+                dx_ij = xi - work[j, WX]
+                dy_ij = yi - work[j, WY]
+                r2 = dx_ij * dx_ij + dy_ij * dy_ij
+                if r2 >= cut2 or j == k:
+                    continue
+                count += 1
+                f = dw_dr_over_r(kernel, r2)
+                gwx = f * dx_ij
+                gwy = f * dy_ij
+                rho_j = work[j, WRHO]
+                vol_j = work[j, WVOL]
+                u_ij = ui - work[j, WU]
+                v_ij = vi - work[j, WV]
+                press = (p_i + work[j, WP]) * vol_j
+                ax -= press * gwx
+                ay -= press * gwy
+                div += (u_ij * gwx + v_ij * gwy) * vol_j
+                x_dot_grad = f * r2
+                c_ij = max(c_i, work[j, WC])
+                flux += density_flux_pair(
+                    density_flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j
+                )
+                vx, vy = viscous_pair(
+                    viscosity, vol_j * rho_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij
+                )
+                visc_x += vx
+                visc_y += vy
+        pairs += count
+        dydt[i, X] = ui
+        dydt[i, Y] = vi
+        dydt[i, U] = ax / rho_i + visc_x + g_x
+        dydt[i, V] = ay / rho_i + visc_y + g_y
+        dydt[i, RHO] = rho_i * (div + flux)
+    return pairs
+

@@ -1,0 +1,91 @@
+"""Optional terms of eq. (4), each an immutable record, absent = None.
+
+The pair loop calls `viscous_pair` and `density_flux_pair` with whatever record the scene
+has. The `overload`s below choose the implementation from the record's type when numba types
+the loop, so an absent term (None) compiles to nothing: no branch, no arithmetic, and the
+kernel compiled for a scene without it is a different, smaller function.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from numba import types
+from numba.extending import overload
+
+
+class MorrisViscosity(NamedTuple):
+    """Viscous term of eq. (4) in Morris's form, with the dissipative sign:
+
+        visc_i = sum_j m_j 2 mu / (rho_i rho_j) u_ij (x_ij . grad_w_ij) / (r_ij^2 + eta^2)
+
+    (x_ij . grad_w_ij < 0, so the sum opposes relative motion; the paper prints a minus sign
+    in front, which with its own definitions would accelerate it). eta^2 = 0.01 eps^2 keeps the
+    denominator away from zero.
+
+    mu: dynamic viscosity (Pa s); eta2: regularisation (m^2).
+    """
+
+    mu: float
+    eta2: float
+
+
+class RusanovFlux(NamedTuple):
+    """Rusanov flux in the continuity equation of eq. (4) (Ferrari et al. 2009):
+
+        drho_i/dt += rho_i sum_j n_ij c_ij / rho_i (rho_j - rho_i) . grad_w_ij V_j
+
+    with n_ij = (x_j - x_i) / r_ij (the direction that damps density differences:
+    n_ij . grad_w_ij > 0) and c_ij = max(c_i, c_j).
+
+    With the hydrostatic correction (hydro = rho0 g / c0^2, a vector in s^2/m^2 * m/s^2), the
+    flux acts on rho_j - rho_i - hydro . (x_j - x_i): the density difference that hydrostatic
+    equilibrium itself requires is not diffused (Fourtakas et al. 2019). hydro = (0, 0) is the
+    paper's flux.
+    """
+
+    hydro_x: float
+    hydro_y: float
+
+
+def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+    """Viscous acceleration on i from j: returns (ax, ay). Implemented by the overload."""
+    raise NotImplementedError
+
+
+def density_flux_pair(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    """Rusanov contribution to drho_i/dt / rho_i from j. Implemented by the overload."""
+    raise NotImplementedError
+
+
+@overload(viscous_pair, inline="always")
+def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+    if isinstance(viscosity, types.NoneType):
+
+        def absent(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+            return 0.0, 0.0
+
+        return absent
+
+    def morris(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+        s = m_j * 2.0 * viscosity.mu / (rho_i * rho_j) * x_dot_grad / (r2 + viscosity.eta2)
+        return s * u_ij, s * v_ij
+
+    return morris
+
+
+@overload(density_flux_pair, inline="always")
+def _density_flux_pair(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    if isinstance(flux, types.NoneType):
+
+        def absent(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+            return 0.0
+
+        return absent
+
+    def rusanov(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+        # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
+        drho = rho_j - rho_i + flux.hydro_x * dx_ij + flux.hydro_y * dy_ij
+        return -c_ij / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
+
+    return rusanov

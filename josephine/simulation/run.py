@@ -1,0 +1,260 @@
+"""The one time loop of josephineSolver.
+
+    read the case -> start time (startTime or latestTime) -> particles of that time ->
+    per step: right-hand side at t (its neighbourhood also serves the function objects),
+    time step from the limits, Runge-Kutta step, particles re-sorted by cell, checks,
+    written times and log.
+
+A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
+writing the last good state as a time directory.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from josephine.case.settings import CaseSettings, read_case
+from josephine.cli.log import Progress
+from josephine.errors import JosephineError
+from josephine.integrators.runge_kutta import RungeKutta
+from josephine.integrators.timestep import TimeStepLimits
+from josephine.io.particlefields import read_particles, write_particles
+from josephine.io.timedirs import list_times, time_name
+from josephine.particles.state import Particles
+from josephine.physics.eos import pressure_of
+from josephine.boundaries.ghosts import reflect_at_walls
+from josephine.simulation.checks import check_state
+from josephine.simulation.functionobjects import make_function_objects
+from josephine.simulation.scene import NeighbourSearchFailed, Scene
+from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
+
+
+# A particle found behind a wall by less than this many spacings is reflected back; deeper,
+# the run has blown up.
+WALL_PENETRATION = 0.5
+
+
+class UnstableRun(JosephineError):
+    """The run stopped because the state became unphysical; the message is the diagnosis."""
+
+
+@dataclass
+class RunSummary:
+    steps: int
+    end_time: float
+    wall_time: float
+    interactions: int
+    written: list[str]
+
+
+def start_time(s: CaseSettings) -> tuple[float, Path]:
+    """The time a run starts from and its folder (startFrom latestTime or startTime)."""
+    times = list_times(s.root)
+    if not times:
+        raise JosephineError(
+            f"case '{s.root}' has no time directory: run josephineParticles first",
+            file=str(s.root),
+        )
+    if s.control.start_from == "latestTime":
+        return times[-1]
+    for t, path in times:
+        if math.isclose(t, s.control.start_time, rel_tol=1e-9, abs_tol=1e-12):
+            return t, path
+    raise JosephineError(
+        f"startTime {s.control.start_time:g} has no time directory; available: "
+        + ", ".join(p.name for _, p in times),
+        file=str(s.root / "system/controlDict"),
+        keyword="startTime",
+    )
+
+
+def read_time_index(time_dir: Path) -> int:
+    from josephine.case.dictionary import parse_file
+
+    state = time_dir / "uniform" / "time"
+    if not state.is_file():
+        return 0
+    return int(parse_file(state).get("index", 0))
+
+
+def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
+    """Run the case from its start time to endTime."""
+    settings = read_case(case)
+    return Solver(settings, log=log, progress_stream=progress_stream).run()
+
+
+class Solver:
+    def __init__(self, settings: CaseSettings, *, log=print, progress_stream=None):
+        self.settings = settings
+        self.log = log
+        self.progress_stream = progress_stream
+        self.scene = Scene.from_settings(settings)
+        c = settings.control
+        self.t, folder = start_time(settings)
+        self.step_index = read_time_index(folder)
+        self.particles: Particles = read_particles(folder)
+        self.limits = TimeStepLimits(
+            eps=self.scene.kernel.eps,
+            c0=self.scene.eos.c0,
+            rho0=self.scene.eos.rho0,
+            nu=self.scene.nu,
+            max_co=c.max_co,
+            viscous_number=settings.solution.viscous_number,
+            force_number=settings.solution.force_number,
+        )
+        start_name = time_name(self.t, c.time_precision)
+        self.function_objects = make_function_objects(c.functions, settings.root, start_name)
+        self.write_schedule = Schedule(c.write_control, c.write_interval)
+        self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
+        self.pairs = 0
+        self.dt = c.delta_t
+        self.written: list[str] = []
+        self.reflections = 0
+
+    # ----------------------------------------------------------------------------------------
+    def derivative(self, y, t, dydt):
+        pairs, nb = self.scene.derivative(y, self.particles.m, t, dydt)
+        self.pairs += pairs
+        self.last_neighbourhood = nb
+        return nb
+
+    def choose_dt(self, dydt) -> float:
+        c = self.settings.control
+        limits = self.limits.limits(self.particles.y, dydt)
+        limit = min(limits.values())
+        if c.adjust_time_step:
+            dt = min(limit, c.max_delta_t, 1.2 * self.dt if self.step_index else limit)
+        else:
+            dt = c.delta_t
+            if dt > limit * (1.0 + 1e-9):
+                which = min(limits, key=limits.get)
+                raise UnstableRun(
+                    f"at t = {self.t:.6g} s the fixed deltaT {dt:.3g} s exceeds the {which} "
+                    f"stability limit {limit:.3g} s; lower deltaT or set 'adjustTimeStep yes'",
+                    file=str(self.settings.root / "system/controlDict"),
+                    keyword="deltaT",
+                )
+        dt = min(dt, c.end_time - self.t)
+        for sched in [self.write_schedule] + [fo.schedule for fo in self.function_objects]:
+            dt = sched.limit_step(self.t, dt)
+        return dt
+
+    def write(self) -> None:
+        c = self.settings.control
+        name = time_name(self.t, c.time_precision)
+        folder = self.settings.root / name
+        p = pressure_of(self.scene.eos, self.particles.y)
+        write_particles(
+            folder, self.particles, p, binary=c.binary, time=self.t,
+            index=self.step_index, delta_t=self.dt,
+        )
+        self.written.append(name)
+
+    def run_function_objects(self, nb) -> None:
+        for fo in self.function_objects:
+            if fo.schedule.due(self.t, self.step_index):
+                fo.execute(self.t, nb, self.scene)
+
+    # ----------------------------------------------------------------------------------------
+    def run(self) -> RunSummary:
+        c = self.settings.control
+        end = c.end_time
+        t0_wall = wallclock.perf_counter()
+        n = len(self.particles)
+        self.log(f"Starting time loop at t = {self.t:.6g} s with {n} particles\n")
+        self.write_schedule.start(self.t)
+        for fo in self.function_objects:
+            fo.schedule.start(self.t - fo.schedule.interval)  # sample the start time too
+        progress = Progress(end, self.t, stream=self.progress_stream)
+        steps = 0
+        interactions = 0
+        last_good = self.particles.y.copy()
+        rk = self.integrator
+        try:
+            while self.t < end * (1.0 - TIME_TOLERANCE):
+                step_wall = wallclock.perf_counter()
+                interactions += self.pairs
+                self.pairs = 0
+                try:
+                    nb = self.derivative(self.particles.y, self.t, rk.first_stage)
+                    self.run_function_objects(nb)
+                    self.dt = self.choose_dt(rk.first_stage)
+                    np.copyto(last_good, self.particles.y)
+                    t_good = self.t
+                    rk.step(self.particles.y, self.t, self.dt, self.derivative)
+                except NeighbourSearchFailed as err:
+                    raise self.unstable(last_good, self.t, str(err)) from None
+                self.t += self.dt
+                self.step_index += 1
+                steps += 1
+                problem = check_state(self.particles.y, self.scene)
+                if problem is None:
+                    problem = self.keep_inside_walls()
+                if problem is not None:
+                    raise self.unstable(last_good, t_good, problem)
+                self.sort_by_cell()
+                elapsed = wallclock.perf_counter() - step_wall
+                self.log(
+                    f"Time = {self.t:.6g}\n"
+                    f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
+                    f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
+                    f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s\n"
+                )
+                if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
+                    1.0 - TIME_TOLERANCE
+                ):
+                    self.write()
+                progress.update(self.t)
+            # the function objects sample the final time too
+            nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
+            self.run_function_objects(nb)
+        finally:
+            progress.close()
+            for fo in self.function_objects:
+                fo.close()
+        wall = wallclock.perf_counter() - t0_wall
+        return RunSummary(steps, self.t, wall, interactions + self.pairs, self.written)
+
+    def keep_inside_walls(self) -> str | None:
+        """Reflect particles that crossed a wall by less than half a spacing; deeper is a
+        blow-up, returned as its diagnosis."""
+        y = self.particles.y
+        n, deep, wall = reflect_at_walls(y, self.scene.walls, WALL_PENETRATION * self.scene.dx)
+        self.reflections += n
+        if deep < 0:
+            return None
+        name = self.scene.wall_names[wall]
+        return (
+            f"particle #{deep} (id {self.particles.id[deep]}) at ({y[deep, 0]:.5g}, "
+            f"{y[deep, 1]:.5g}) went through wall '{name}' by more than "
+            f"{WALL_PENETRATION:g} dx"
+        )
+
+    def sort_by_cell(self) -> None:
+        """Re-sort the particles in the cell order of the last stage, for memory locality."""
+        order = self.last_neighbourhood.order
+        self.particles.reorder(order[order < len(self.particles)])
+
+    def unstable(self, last_good: np.ndarray, t_good: float, problem: str) -> UnstableRun:
+        """Write the last good state (time t_good) and return the diagnosis to raise."""
+        t_failed = self.t + self.dt if self.t == t_good else self.t
+        self.particles.y = last_good
+        self.t = t_good
+        try:
+            self.write()
+            kept = f"the last good state (t = {self.t:.6g} s) is written to '{self.written[-1]}/'"
+        except OSError as err:  # pragma: no cover - disk full, permissions
+            kept = f"the last good state could not be written: {err}"
+        return UnstableRun(
+            f"the run became unstable in the step to t = {t_failed:.6g} s (from {t_good:.6g} s, "
+            f"deltaT = {self.dt:.3g} s): {problem}. {kept}. Usual causes: a time step above "
+            "the stability limit (lower maxCo), a speed of sound c0 below ten times the "
+            "largest velocity, particles placed on or through a wall, or overlapping regions.",
+            file=str(self.settings.root),
+        )
+

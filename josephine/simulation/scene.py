@@ -1,0 +1,99 @@
+"""The scene: the settings of a case turned into the records the numba kernels take, and the
+right-hand side of eq. (4) evaluated on it (ghosts, cell lists, pair loop).
+
+Config flows one way: settings -> this module's records -> kernels. A term the case does not
+use is None here and absent from the compiled loop (see `josephine.physics.terms`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from josephine.boundaries.ghosts import Walls, make_ghosts
+from josephine.case.settings import CaseSettings
+from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
+from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
+from josephine.particles.state import DIM
+from josephine.physics.eos import TaitEOS, tait_eos
+from josephine.physics.rhs import evaluate_rhs
+from josephine.physics.terms import MorrisViscosity, RusanovFlux
+
+# Morris's regularisation of 1 / r_ij^2: eta^2 = VISCOUS_ETA2 * eps^2.
+VISCOUS_ETA2 = 0.01
+
+
+class NeighbourSearchFailed(Exception):
+    """The particles are spread too far (or not finite) for a cell list: the run is unstable."""
+
+
+@dataclass
+class Scene:
+    """What the right-hand side needs, fixed for a run."""
+
+    dx: float
+    kernel: GaussianKernel
+    eos: TaitEOS
+    gravity: tuple[float, float]
+    viscosity: MorrisViscosity | None
+    density_flux: RusanovFlux | None
+    walls: Walls
+    wall_names: tuple[str, ...]
+
+    @classmethod
+    def from_settings(cls, s: CaseSettings) -> Scene:
+        dx = s.particles.dx
+        kernel = gaussian_kernel(s.schemes.eps_over_dx * dx, DIM)
+        phys = s.physical
+        eos = tait_eos(phys.rho0, phys.c0)
+        viscosity = None
+        if phys.mu > 0.0:
+            viscosity = MorrisViscosity(phys.mu, VISCOUS_ETA2 * kernel.eps**2)
+        flux = None
+        if s.schemes.density_flux == "rusanov":
+            flux = RusanovFlux(0.0, 0.0)
+        elif s.schemes.density_flux == "rusanovHydrostatic":
+            k = phys.rho0 / phys.c0**2
+            flux = RusanovFlux(k * phys.gravity[0], k * phys.gravity[1])
+        walls = static_walls(
+            [w.point for w in s.particles.walls], [w.normal for w in s.particles.walls]
+        )
+        names = tuple(w.name for w in s.particles.walls)
+        return cls(dx, kernel, eos, phys.gravity, viscosity, flux, walls, names)
+
+    @property
+    def nu(self) -> float:
+        return 0.0 if self.viscosity is None else self.viscosity.mu / self.eos.rho0
+
+    def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:
+        """Ghosts of the state at time t and the cell-sorted work set of fluid and ghosts."""
+        ghosts = make_ghosts(
+            y, m, self.walls, self.kernel.cutoff, self.eos.rho0 / self.eos.c0**2,
+            np.asarray(self.gravity),
+        )
+        nb, ok = build_neighbourhood(y, m, ghosts, self.eos, self.kernel.cutoff)
+        if not ok:
+            raise NeighbourSearchFailed(
+                "the particles span too large a region for the cell list (or are not finite)"
+            )
+        return nb
+
+    def derivative(self, y, m, t, dydt) -> tuple[int, Neighbourhood]:
+        """Fill dydt with the right-hand side of eq. (4) at (y, t); returns the number of pair
+        interactions and the neighbourhood it used."""
+        nb = self.neighbourhood(y, m, t)
+        pairs = evaluate_rhs(
+            nb, self.kernel, self.gravity, self.viscosity, self.density_flux, dydt
+        )
+        return pairs, nb
+
+
+def static_walls(points, normals) -> Walls:
+    n = len(points)
+    return Walls(
+        point=np.asarray(points, dtype=float).reshape(n, 2),
+        normal=np.asarray(normals, dtype=float).reshape(n, 2),
+        velocity=np.zeros((n, 2)),
+        acceleration=np.zeros((n, 2)),
+    )
