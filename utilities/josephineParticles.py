@@ -31,13 +31,11 @@ def main() -> int:
     if zero.exists():
         shutil.rmtree(zero)
     p = pressure_of(tait_eos(physical.rho0, physical.c0), particles.y)
-    write_particles(
-        zero, particles, p, binary=not opts.ascii, time=0.0, index=0, delta_t=0.0
-    )
+    write_particles(zero, particles, p, binary=not opts.ascii, time=0.0, index=0, delta_t=0.0)
     print(f"Wrote {len(particles)} particles (dx = {particles_settings.dx:g} m) to {zero}/")
     print(end_banner())
     return 0
 
 
 def entry() -> None:
-    run_program(main)
+    run_program(main, "josephineParticles")

@@ -16,15 +16,16 @@ def main() -> int:
     )
     opts = args.parse()
     print(banner("josephineSolver", str(opts.case)), flush=True)
-    summary = run_case(opts.case, log=lambda text: print(text, flush=False), progress_stream=sys.stderr)
+    summary = run_case(opts.case, log=print, progress_stream=sys.stderr)
     print(
         f"{summary.steps} steps to t = {summary.end_time:.6g} s in {summary.wall_time:.1f} s "
         f"({summary.interactions / max(summary.wall_time, 1e-12):.3g} interactions/s); "
         f"written times: {' '.join(summary.written) or 'none'}"
     )
+    print(f"wall reflections (particles put back across a wall): {summary.wall_reflections}")
     print(end_banner())
     return 0
 
 
 def entry() -> None:
-    run_program(main)
+    run_program(main, "josephineSolver")

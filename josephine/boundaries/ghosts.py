@@ -6,10 +6,11 @@ keeps the tangential velocity of its source and reflects the normal velocity rel
 wall (so a moving piston pushes the fluid), and has the source's mass.
 
 Its density is the source's plus the hydrostatic increment over the mirror distance,
-`rho_g = rho_s + rho0 / c0^2 (g - a_w) . (x_g - x_s)`, so that the pressure across the wall
-satisfies the normal momentum balance dp/dn = rho (g - a_w) . n of a slip wall moving with
-acceleration a_w. Without it a particle at rest on the bottom sees a mirrored, symmetric
-pressure, hence no pressure gradient, and the layer next to the bottom sinks.
+`rho_g = rho_s + rho_s / c_s^2 (g - a_w) . (x_g - x_s)` (c_s the source's sound speed, so
+that dp = c^2 drho), so that the pressure across the wall satisfies the normal momentum
+balance dp/dn = rho (g - a_w) . n of a slip wall moving with acceleration a_w. Without it a
+particle at rest on the bottom sees a mirrored, symmetric pressure, hence no pressure
+gradient, and the layer next to the bottom sinks.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from josephine.particles.state import RHO, U, V, X, Y
+from josephine.physics.eos import sound_speed
 
 
 class Walls(NamedTuple):
@@ -51,7 +53,7 @@ def _wall_distance(walls, w, px, py):
 
 
 @njit(inline="always", cache=True)
-def _mirror(walls, w, hydro, gx, gy, px, py, pu, pv, prho):
+def _mirror(walls, w, eos, gx, gy, px, py, pu, pv, prho):
     """Mirror one particle across wall w; returns the ghost's x, y, u, v, rho."""
     nx = walls.normal[w, 0]
     ny = walls.normal[w, 1]
@@ -61,18 +63,19 @@ def _mirror(walls, w, hydro, gx, gy, px, py, pu, pv, prho):
     un = (pu - walls.velocity[w, 0]) * nx + (pv - walls.velocity[w, 1]) * ny
     qu = pu - 2.0 * un * nx
     qv = pv - 2.0 * un * ny
-    qrho = prho + hydro * (
+    c = sound_speed(eos, prho)
+    qrho = prho + prho / (c * c) * (
         (gx - walls.acceleration[w, 0]) * (qx - px) + (gy - walls.acceleration[w, 1]) * (qy - py)
     )
     return qx, qy, qu, qv, qrho
 
 
 @njit(parallel=True, cache=True)
-def make_ghosts(y, m, walls, cutoff, hydro, gravity):
+def make_ghosts(y, m, walls, cutoff, eos, gravity):
     """Ghosts of the fluid state `y` (N, 5) for the given walls.
 
-    `hydro` is rho0 / c0^2 (s^2/m^2), the density increment per unit of pressure, and
-    `gravity` the gravity vector (m/s^2). Particles on the wrong side of a wall get no ghost
+    `eos` gives the sound speed of the hydrostatic increment, `gravity` is the gravity
+    vector (m/s^2). Particles on the wrong side of a wall get no ghost
     there (they are reported by the solver's checks, not hidden).
     """
     n = y.shape[0]
@@ -103,7 +106,7 @@ def make_ghosts(y, m, walls, cutoff, hydro, gravity):
             da = _wall_distance(walls, a, px, py)
             if da < 0.0 or da >= cutoff:
                 continue
-            qx, qy, qu, qv, qrho = _mirror(walls, a, hydro, gx, gy, px, py, pu, pv, prho)
+            qx, qy, qu, qv, qrho = _mirror(walls, a, eos, gx, gy, px, py, pu, pv, prho)
             gx_[k, 0], gx_[k, 1], gu_[k, 0], gu_[k, 1], grho[k] = qx, qy, qu, qv, qrho
             gm[k] = m[i]
             source[k] = i
@@ -112,7 +115,7 @@ def make_ghosts(y, m, walls, cutoff, hydro, gravity):
                 db = _wall_distance(walls, b, px, py)
                 if db < 0.0 or db >= cutoff:
                     continue
-                rx, ry, ru, rv, rrho = _mirror(walls, b, hydro, gx, gy, qx, qy, qu, qv, qrho)
+                rx, ry, ru, rv, rrho = _mirror(walls, b, eos, gx, gy, qx, qy, qu, qv, qrho)
                 gx_[k, 0], gx_[k, 1], gu_[k, 0], gu_[k, 1], grho[k] = rx, ry, ru, rv, rrho
                 gm[k] = m[i]
                 source[k] = i

@@ -9,6 +9,7 @@ Every getter names the file, line and keyword when a value is missing or of the 
 from __future__ import annotations
 
 import difflib
+import math
 from collections.abc import Sequence
 
 from josephine.case.dictionary import Dictionary, Dimensions
@@ -77,6 +78,8 @@ class DictReader:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(key, f"keyword '{key}' expects a number, found {_describe(value)}")
         value = float(value)
+        if not math.isfinite(value):
+            raise self.error(key, f"keyword '{key}' expects a finite number, found {value}")
         if positive and not value > 0:
             raise self.error(key, f"keyword '{key}' must be positive, found {value:g}")
         if non_negative and value < 0:
@@ -105,8 +108,8 @@ class DictReader:
         value = self._get(key, default)
         if key in self.d and not isinstance(value, bool):
             raise self.error(
-                key, f"keyword '{key}' expects yes/no (or on/off, true/false), found "
-                f"{_describe(value)}"
+                key,
+                f"keyword '{key}' expects yes/no (or on/off, true/false), found {_describe(value)}",
             )
         return value
 
@@ -144,6 +147,8 @@ class DictReader:
             raise self.error(
                 key, f"keyword '{key}' expects a vector of {want} in (), found {_describe(value)}"
             )
+        if not all(math.isfinite(v) for v in value):
+            raise self.error(key, f"keyword '{key}' expects finite numbers")
         return tuple(float(v) for v in value)
 
     def vectors(self, key: str, default=REQUIRED, *, size=(2, 3)) -> list[tuple[float, ...]]:
@@ -155,18 +160,24 @@ class DictReader:
             raise self.error(key, f"keyword '{key}' expects a non-empty list of vectors")
         out = []
         for item in value:
-            ok = isinstance(item, list) and len(item) in size
+            ok = isinstance(item, list) and len(item) in size and len(item) == len(value[0])
             ok = ok and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in item)
             if not ok:
                 raise self.error(
-                    key, f"keyword '{key}' expects vectors like (x y z), found {_describe(item)}"
+                    key,
+                    f"keyword '{key}' expects vectors of one size like (x y z), found "
+                    f"{_describe(item)}",
                 )
+            if not all(math.isfinite(v) for v in item):
+                raise self.error(key, f"keyword '{key}' expects finite numbers")
             out.append(tuple(float(v) for v in item))
         return out
 
     def words(self, key: str, default=REQUIRED) -> list[str]:
         value = self._get(key, default)
-        if key in self.d and not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+        if key in self.d and not (
+            isinstance(value, list) and all(isinstance(v, str) for v in value)
+        ):
             raise self.error(key, f"keyword '{key}' expects a list of words like (p U)")
         return value
 
@@ -195,7 +206,9 @@ class DictReader:
         for key in self.d:
             if key not in self.used and not self.d.is_macro_source(key):
                 hint = difflib.get_close_matches(key, known, n=1)
-                extra = f"; did you mean '{hint[0]}'?" if hint else (
-                    f"; known keywords: {', '.join(known)}" if known else ""
+                extra = (
+                    f"; did you mean '{hint[0]}'?"
+                    if hint
+                    else (f"; known keywords: {', '.join(known)}" if known else "")
                 )
                 raise self.error(key, f"unknown keyword '{key}'{extra}")

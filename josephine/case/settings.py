@@ -104,8 +104,18 @@ def read_control(case: Path) -> ControlSettings:
         raise r.error("endTime", f"endTime {end_time:g} must be after startTime {start_time:g}")
     r.finish()
     return ControlSettings(
-        start_from, start_time, end_time, delta_t, adjust, max_co, max_delta_t,
-        write_control, write_interval, binary, precision, functions,
+        start_from,
+        start_time,
+        end_time,
+        delta_t,
+        adjust,
+        max_co,
+        max_delta_t,
+        write_control,
+        write_interval,
+        binary,
+        precision,
+        functions,
     )
 
 
@@ -118,8 +128,9 @@ class SchemeSettings:
     |-------------|------------------------------------------------------------|----------|
     | kernel      | gaussian (eq. 2, cut at 3 eps)                             | gaussian |
     | epsOverDx   | smoothing length eps over the particle spacing dx          | 1.33     |
-    | densityFlux | rusanov (eq. 4), rusanovHydrostatic (the same flux on the  | rusanov  |
-    |             | departure from hydrostatic density), or none               |          |
+    | densityFlux | rusanov (eq. 4 as printed), rusanovHydrostatic (the same   | rusanov- |
+    |             | flux on the departure from hydrostatic density: still      | Hydro-   |
+    |             | water stays still; see RusanovFlux), or none               | static   |
     | viscosity   | morris (eq. 4, dissipative sign); dropped when mu = 0       | morris   |
     """
 
@@ -134,7 +145,9 @@ def read_schemes(case: Path) -> SchemeSettings:
     s = SchemeSettings(
         kernel=r.word("kernel", ("gaussian",), "gaussian"),
         eps_over_dx=r.scalar("epsOverDx", 1.33, positive=True),
-        density_flux=r.word("densityFlux", ("rusanov", "rusanovHydrostatic", "none"), "rusanov"),
+        density_flux=r.word(
+            "densityFlux", ("rusanov", "rusanovHydrostatic", "none"), "rusanovHydrostatic"
+        ),
         viscosity=r.word("viscosity", ("morris",), "morris"),
     )
     r.finish()
@@ -213,6 +226,8 @@ def read_physical(case: Path) -> PhysicalSettings:
         c0 = r.scalar("c0", positive=True, dims=DIM_VELOCITY)
     else:
         c0 = MACH_FACTOR * r.scalar("maxVelocity", positive=True, dims=DIM_VELOCITY)
+        if not math.isfinite(c0):
+            raise r.error("maxVelocity", "10 maxVelocity (the speed of sound) is not finite")
     r.finish()
     g = read_dictionary(case, "constant/g")
     g.dimensions("dimensions", DIM_ACCELERATION)
@@ -220,8 +235,6 @@ def read_physical(case: Path) -> PhysicalSettings:
     if len(value) == 3 and value[2] != 0.0:
         raise g.error("value", "two-dimensional runs need gravity in the x-y plane (gz = 0)")
     g.finish()
-    if not math.isfinite(c0):
-        raise r.error("c0", "c0 must be finite")
     return PhysicalSettings(rho0=rho0, mu=mu, c0=c0, gravity=(value[0], value[1]))
 
 

@@ -14,7 +14,7 @@ Typical use::
         ...
 
     if __name__ == "__main__":
-        run_program(main)
+        run_program(main, "josephineSolver")
 """
 
 from __future__ import annotations
@@ -211,11 +211,6 @@ class ProgramArguments:
         return argparse.Namespace(**values)
 
 
-def _program_name() -> str:
-    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
-    return name.removesuffix(".py") or "josephine"
-
-
 def _location(err: JosephineError) -> str:
     """The ``file:line:col: `` prefix of ``str(err)``, or ''."""
     if err.file is None:
@@ -228,7 +223,7 @@ def _location(err: JosephineError) -> str:
     return where + ": "
 
 
-def run_program(main: Callable[[], int | None]) -> NoReturn:
+def run_program(main: Callable[[], int | None], prog: str) -> NoReturn:
     """Run a program's `main` and exit with its return code (None means 0).
 
     A `JosephineError` (a mistake the user can fix) is printed as
@@ -239,7 +234,7 @@ def run_program(main: Callable[[], int | None]) -> NoReturn:
     try:
         code = main()
     except JosephineError as err:
-        _print_error(_program_name(), str(err), protect=_location(err))
+        _print_error(prog, str(err), protect=_location(err))
         sys.exit(1)
     except KeyboardInterrupt:
         sys.stdout.flush()

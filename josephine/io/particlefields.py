@@ -83,6 +83,20 @@ def read_particles(time_dir: Path) -> Particles:
                 f"expected {n} like '{time_dir / 'x'}'",
                 file=str(time_dir / name),
             )
+    for name, values in data.items():
+        if not np.isfinite(values).all():
+            bad = int(np.flatnonzero(~np.isfinite(values).reshape(n, -1).all(axis=1))[0])
+            raise JosephineError(
+                f"field '{name}' holds a value that is not finite (particle {bad})",
+                file=str(time_dir / name),
+            )
+    for name in ("rho", "m"):
+        if not (data[name] > 0).all():
+            bad = int(np.flatnonzero(data[name] <= 0)[0])
+            raise JosephineError(
+                f"field '{name}' must be positive; particle {bad} has {data[name][bad]:g}",
+                file=str(time_dir / name),
+            )
     y = np.empty((n, N_STATE))
     y[:, POSITION] = data["x"][:, :2]
     y[:, VELOCITY] = data["U"][:, :2]

@@ -191,3 +191,16 @@ def write_time_state(
         "// ************************************************************************* //\n"
     )
     atomic_write_text(time_dir / "uniform" / "time", text)
+
+
+def read_time_state(time_dir: Path) -> tuple[float | None, int, float | None]:
+    """(value, index, deltaT) from ``<time_dir>/uniform/time``; (None, 0, None) where the
+    folder has none (``0/`` written by a pre-processor). The value is the exact time, the
+    folder name only its rounded form."""
+    from josephine.case.dictionary import parse_file
+
+    path = Path(time_dir) / "uniform" / "time"
+    if not path.is_file():
+        return None, 0, None
+    state = parse_file(path)
+    return float(state["value"]), int(state["index"]), float(state["deltaT"])

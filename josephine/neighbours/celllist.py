@@ -14,8 +14,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from josephine.physics.eos import pressure, sound_speed
 from josephine.particles.state import RHO, U, V, X, Y
+from josephine.physics.eos import pressure, sound_speed
 
 # Columns of the work array.
 WX, WY, WU, WV, WRHO, WP, WC, WVOL = range(8)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from josephine.case.settings import PhysicalSettings, RegionSettings
-from josephine.particles.state import N_STATE, RHO, U, V, X, Y, Particles
+from josephine.particles.state import N_STATE, RHO, Particles, U, V, X, Y
 from josephine.physics.eos import tait_eos
 
 

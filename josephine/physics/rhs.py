@@ -82,9 +82,17 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
                 ay -= press * gwy
                 div += (u_ij * gwx + v_ij * gwy) * vol_j
                 x_dot_grad = f * r2
-                c_ij = max(c_i, work[j, WC])
                 flux += density_flux_pair(
-                    density_flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j
+                    density_flux,
+                    c_i,
+                    work[j, WC],
+                    rho_i,
+                    rho_j,
+                    dx_ij,
+                    dy_ij,
+                    r2,
+                    x_dot_grad,
+                    vol_j,
                 )
                 vx, vy = viscous_pair(
                     viscosity, vol_j * rho_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij
@@ -98,4 +106,3 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
         dydt[i, V] = ay / rho_i + visc_y + g_y
         dydt[i, RHO] = rho_i * (div + flux)
     return pairs
-

@@ -38,14 +38,18 @@ class RusanovFlux(NamedTuple):
     with n_ij = (x_j - x_i) / r_ij (the direction that damps density differences:
     n_ij . grad_w_ij > 0) and c_ij = max(c_i, c_j).
 
-    With the hydrostatic correction (hydro = rho0 g / c0^2, a vector in s^2/m^2 * m/s^2), the
-    flux acts on rho_j - rho_i - hydro . (x_j - x_i): the density difference that hydrostatic
-    equilibrium itself requires is not diffused (Fourtakas et al. 2019). hydro = (0, 0) is the
-    paper's flux.
+    With the hydrostatic correction the flux acts on the departure from hydrostatic
+    equilibrium, rho_j - rho_i - kappa_ij g . (x_j - x_i) with kappa_ij = (rho_i + rho_j) /
+    (c_i^2 + c_j^2), the hydrostatic density gradient rho g / c^2 at the pair's mean state
+    (after Fourtakas et al. 2019, here with the local sound speed so that the Tait equation's
+    curvature leaves no residual flux). Without it, the flux diffuses the hydrostatic density
+    gradient itself: at a still free surface the truncated kernel then feeds density into the
+    surface layer and the pressure drifts up (17 % in 3 s in a 0.3 m tank). (g_x, g_y) = (0, 0)
+    is the paper's flux.
     """
 
-    hydro_x: float
-    hydro_y: float
+    g_x: float
+    g_y: float
 
 
 def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
@@ -53,7 +57,7 @@ def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
     raise NotImplementedError
 
 
-def density_flux_pair(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+def density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
     """Rusanov contribution to drho_i/dt / rho_i from j. Implemented by the overload."""
     raise NotImplementedError
 
@@ -75,17 +79,18 @@ def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
 
 
 @overload(density_flux_pair, inline="always")
-def _density_flux_pair(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+def _density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
     if isinstance(flux, types.NoneType):
 
-        def absent(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+        def absent(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
             return 0.0
 
         return absent
 
-    def rusanov(flux, c_ij, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    def rusanov(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
         # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
-        drho = rho_j - rho_i + flux.hydro_x * dx_ij + flux.hydro_y * dy_ij
-        return -c_ij / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
+        kappa = (rho_i + rho_j) / (c_i * c_i + c_j * c_j)
+        drho = rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
+        return -max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
 
     return rusanov

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from josephine.particles.state import POSITION, RHO
+from josephine.particles.state import RHO
 from josephine.simulation.scene import Scene
 
 # Densities outside these bounds (relative to rho0) are far beyond the ~1 % variations of a
@@ -32,7 +32,6 @@ def check_state(y: np.ndarray, scene: Scene) -> str | None:
     bad = np.flatnonzero((rel < DENSITY_BOUNDS[0]) | (rel > DENSITY_BOUNDS[1]))
     if len(bad):
         return (
-            f"density outside {DENSITY_BOUNDS[0]}..{DENSITY_BOUNDS[1]} rho0 in "
-            f"{_describe(bad, y)}"
+            f"density outside {DENSITY_BOUNDS[0]}..{DENSITY_BOUNDS[1]} rho0 in {_describe(bad, y)}"
         )
     return None

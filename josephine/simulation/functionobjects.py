@@ -13,7 +13,6 @@ import numpy as np
 
 from josephine.case.reader import DictReader
 from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings
-from josephine.errors import JosephineError
 from josephine.io.functionobjectfiles import ColumnFile, probe_header
 from josephine.neighbours.celllist import WP, WRHO, WU, WV, Neighbourhood
 from josephine.physics.interpolation import interpolate

@@ -18,21 +18,20 @@ from pathlib import Path
 
 import numpy as np
 
+from josephine.boundaries.ghosts import reflect_at_walls
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
-from josephine.io.timedirs import list_times, time_name
+from josephine.io.timedirs import list_times, read_time_state, time_name
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
-from josephine.boundaries.ghosts import reflect_at_walls
 from josephine.simulation.checks import check_state
 from josephine.simulation.functionobjects import make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
 from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
-
 
 # A particle found behind a wall by less than this many spacings is reflected back; deeper,
 # the run has blown up.
@@ -50,6 +49,7 @@ class RunSummary:
     wall_time: float
     interactions: int
     written: list[str]
+    wall_reflections: int
 
 
 def start_time(s: CaseSettings) -> tuple[float, Path]:
@@ -73,15 +73,6 @@ def start_time(s: CaseSettings) -> tuple[float, Path]:
     )
 
 
-def read_time_index(time_dir: Path) -> int:
-    from josephine.case.dictionary import parse_file
-
-    state = time_dir / "uniform" / "time"
-    if not state.is_file():
-        return 0
-    return int(parse_file(state).get("index", 0))
-
-
 def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
     """Run the case from its start time to endTime."""
     settings = read_case(case)
@@ -96,7 +87,9 @@ class Solver:
         self.scene = Scene.from_settings(settings)
         c = settings.control
         self.t, folder = start_time(settings)
-        self.step_index = read_time_index(folder)
+        exact_t, self.step_index, last_dt = read_time_state(folder)
+        if exact_t is not None:
+            self.t = exact_t
         self.particles: Particles = read_particles(folder)
         self.limits = TimeStepLimits(
             eps=self.scene.kernel.eps,
@@ -112,7 +105,8 @@ class Solver:
         self.write_schedule = Schedule(c.write_control, c.write_interval)
         self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
         self.pairs = 0
-        self.dt = c.delta_t
+        # a restart continues with the step it stopped at, as the uninterrupted run would
+        self.dt = c.delta_t if last_dt is None or last_dt <= 0.0 else last_dt
         self.written: list[str] = []
         self.reflections = 0
 
@@ -128,7 +122,9 @@ class Solver:
         limits = self.limits.limits(self.particles.y, dydt)
         limit = min(limits.values())
         if c.adjust_time_step:
-            dt = min(limit, c.max_delta_t, 1.2 * self.dt if self.step_index else limit)
+            # the first step is deltaT at most; then dt grows by 20 % a step at most
+            growth = 1.2 if self.step_index else 1.0
+            dt = min(limit, c.max_delta_t, growth * self.dt)
         else:
             dt = c.delta_t
             if dt > limit * (1.0 + 1e-9):
@@ -150,8 +146,13 @@ class Solver:
         folder = self.settings.root / name
         p = pressure_of(self.scene.eos, self.particles.y)
         write_particles(
-            folder, self.particles, p, binary=c.binary, time=self.t,
-            index=self.step_index, delta_t=self.dt,
+            folder,
+            self.particles,
+            p,
+            binary=c.binary,
+            time=self.t,
+            index=self.step_index,
+            delta_t=self.dt,
         )
         self.written.append(name)
 
@@ -203,7 +204,9 @@ class Solver:
                     f"Time = {self.t:.6g}\n"
                     f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
                     f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
-                    f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s\n"
+                    f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s"
+                    + (f"  wallReflections = {self.reflections}" if self.reflections else "")
+                    + "\n"
                 )
                 if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
                     1.0 - TIME_TOLERANCE
@@ -218,7 +221,9 @@ class Solver:
             for fo in self.function_objects:
                 fo.close()
         wall = wallclock.perf_counter() - t0_wall
-        return RunSummary(steps, self.t, wall, interactions + self.pairs, self.written)
+        return RunSummary(
+            steps, self.t, wall, interactions + self.pairs, self.written, self.reflections
+        )
 
     def keep_inside_walls(self) -> str | None:
         """Reflect particles that crossed a wall by less than half a spacing; deeper is a
@@ -257,4 +262,3 @@ class Solver:
             "largest velocity, particles placed on or through a wall, or overlapping regions.",
             file=str(self.settings.root),
         )
-

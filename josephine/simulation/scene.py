@@ -54,8 +54,7 @@ class Scene:
         if s.schemes.density_flux == "rusanov":
             flux = RusanovFlux(0.0, 0.0)
         elif s.schemes.density_flux == "rusanovHydrostatic":
-            k = phys.rho0 / phys.c0**2
-            flux = RusanovFlux(k * phys.gravity[0], k * phys.gravity[1])
+            flux = RusanovFlux(phys.gravity[0], phys.gravity[1])
         walls = static_walls(
             [w.point for w in s.particles.walls], [w.normal for w in s.particles.walls]
         )
@@ -69,7 +68,11 @@ class Scene:
     def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:
         """Ghosts of the state at time t and the cell-sorted work set of fluid and ghosts."""
         ghosts = make_ghosts(
-            y, m, self.walls, self.kernel.cutoff, self.eos.rho0 / self.eos.c0**2,
+            y,
+            m,
+            self.walls,
+            self.kernel.cutoff,
+            self.eos,
             np.asarray(self.gravity),
         )
         nb, ok = build_neighbourhood(y, m, ghosts, self.eos, self.kernel.cutoff)
@@ -83,9 +86,7 @@ class Scene:
         """Fill dydt with the right-hand side of eq. (4) at (y, t); returns the number of pair
         interactions and the neighbourhood it used."""
         nb = self.neighbourhood(y, m, t)
-        pairs = evaluate_rhs(
-            nb, self.kernel, self.gravity, self.viscosity, self.density_flux, dydt
-        )
+        pairs = evaluate_rhs(nb, self.kernel, self.gravity, self.viscosity, self.density_flux, dydt)
         return pairs, nb
 
 

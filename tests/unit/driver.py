@@ -25,7 +25,10 @@ def periodic_images(y, m, length, cutoff):
             ms.append(m[near])
             src.append(np.flatnonzero(near))
     return Ghosts(
-        np.concatenate(xs), np.concatenate(us), np.concatenate(rhos), np.concatenate(ms),
+        np.concatenate(xs),
+        np.concatenate(us),
+        np.concatenate(rhos),
+        np.concatenate(ms),
         np.concatenate(src).astype(np.int64),
     )
 

@@ -101,7 +101,7 @@ def test_invalid_option_definitions():
 
 def run_main(main, capsys) -> tuple[int, str]:
     with pytest.raises(SystemExit) as info:
-        run_program(main)
+        run_program(main, "josephineSolver")
     return info.value.code, capsys.readouterr().err
 
 
@@ -111,7 +111,6 @@ def test_run_program_return_codes(capsys):
 
 
 def test_run_program_user_error(capsys, monkeypatch):
-    monkeypatch.setattr(sys, "argv", ["/usr/bin/josephineSolver"])
     monkeypatch.setenv("COLUMNS", "60")
 
     def main():
@@ -143,7 +142,7 @@ def test_run_program_bug_propagates():
         raise RuntimeError("bug")
 
     with pytest.raises(RuntimeError):
-        run_program(main)
+        run_program(main, "josephineSolver")
 
 
 def test_run_program_subprocess(tmp_path):
@@ -157,7 +156,7 @@ def test_run_program_subprocess(tmp_path):
             def main():
                 raise JosephineError("no particles in the case")
 
-            run_program(main)
+            run_program(main, "josephineDemo")
             """
         )
     )

@@ -47,13 +47,15 @@ def reference_rhs(y, m, kernel, eos, mu, hydro):
     grad[~inside] = 0.0
     acc = -((p[:, None] + p[None, :])[..., None] * grad * vol[None, :, None]).sum(1) / rho[:, None]
     x_dot_grad = (x_ij * grad).sum(-1)
-    visc = (m[None, :] * 2 * mu / (rho[:, None] * rho[None, :]) * x_dot_grad
-            / (r2 + 0.01 * eps2))[..., None] * u_ij
+    visc = (m[None, :] * 2 * mu / (rho[:, None] * rho[None, :]) * x_dot_grad / (r2 + 0.01 * eps2))[
+        ..., None
+    ] * u_ij
     acc += visc.sum(1) + np.array(G)
     r = np.sqrt(np.where(inside, r2, 1.0))
     n_ij = -x_ij / r[..., None]
     c_ij = np.maximum(c[:, None], c[None, :])
-    drho_h = rho[None, :] - rho[:, None] - ((-x_ij) * hydro).sum(-1)
+    kappa = (rho[:, None] + rho[None, :]) / (c[:, None] ** 2 + c[None, :] ** 2)
+    drho_h = rho[None, :] - rho[:, None] - kappa * ((-x_ij) * hydro).sum(-1)
     term = u_ij + n_ij * (c_ij / rho[:, None] * drho_h)[..., None]
     drho = rho * ((term * grad).sum(-1) * vol[None, :]).sum(1)
     return acc, drho, inside.sum()
@@ -65,10 +67,10 @@ def test_rhs_matches_numpy_reference(with_viscosity, hydrostatic):
     y, m, dx = random_cloud()
     kernel = gaussian_kernel(1.33 * dx)
     eos = tait_eos(RHO0, C0)
-    hydro = np.array(G) * RHO0 / C0**2 if hydrostatic else np.zeros(2)
+    hydro = np.array(G) if hydrostatic else np.zeros(2)
     mu = MU if with_viscosity else 0.0
     viscosity = MorrisViscosity(mu, 0.01 * kernel.eps**2) if with_viscosity else None
-    ghosts = make_ghosts(y, m, no_walls(), kernel.cutoff, 0.0, np.array(G))
+    ghosts = make_ghosts(y, m, no_walls(), kernel.cutoff, eos, np.array(G))
     nb, ok = build_neighbourhood(y, m, ghosts, eos, kernel.cutoff)
     assert ok
     dydt = np.empty_like(y)

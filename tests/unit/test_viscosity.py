@@ -47,7 +47,11 @@ def decay_rate(reynolds, n=50, t_end=0.2):
     f = periodic_derivative(m, 1.0, kernel, eos, (0.0, 0.0), viscosity, None)
     history = []
     integrate(
-        y, m, f, t_end, 0.2 * kernel.eps / 10.0,
+        y,
+        m,
+        f,
+        t_end,
+        0.2 * kernel.eps / 10.0,
         every=lambda t, y: history.append((t, mode_amplitude(y, m, k))),
     )
     h = np.array(history)

@@ -1,0 +1,58 @@
+"""Write small case folders for tests, in the same dictionaries a user writes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from josephine.case.dictionary import write_dictionary
+
+REFDATA = Path(__file__).resolve().parents[2] / "shared" / "refdata"
+
+
+def write_case(
+    root: Path,
+    *,
+    control: dict,
+    particles: dict,
+    schemes: dict | None = None,
+    solution: dict | None = None,
+    physical: dict | None = None,
+    gravity=(0.0, -9.81, 0.0),
+) -> Path:
+    """A case folder with the given dictionaries (defaults: the damBreak tutorial's)."""
+    root = Path(root)
+    files = {
+        "system/controlDict": control,
+        "system/particleDict": particles,
+        "system/sphSchemes": schemes or {},
+        "system/sphSolution": solution or {"integrator": "rk4"},
+        "constant/physicalProperties": physical or {"rho0": 1000.0, "c0": 20.0},
+        "constant/g": {"value": list(gravity)},
+    }
+    for rel, entries in files.items():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        header = {"location": path.parent.name, "object": path.name}
+        path.write_text(write_dictionary(entries, header=header))
+    return root
+
+
+def tank_walls(length: float) -> dict:
+    return {
+        "left": {"point": [0, 0, 0], "normal": [1, 0, 0]},
+        "right": {"point": [length, 0, 0], "normal": [-1, 0, 0]},
+        "bottom": {"point": [0, 0, 0], "normal": [0, 1, 0]},
+    }
+
+
+def run_program(name: str, case: Path, *args: str) -> subprocess.CompletedProcess:
+    """Run one of the installed programs on a case, as a user would; raise on failure."""
+    module = f"josephine.utilities.{name}"
+    code = f"import sys; sys.argv[0] = {name!r}; import {module} as m; m.entry()"
+    cmd = [sys.executable, "-c", code, "-case", str(case), *args]
+    result = subprocess.run(cmd, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise AssertionError(f"{name} failed ({result.returncode}):\n{result.stderr[-3000:]}")
+    return result

@@ -1,0 +1,127 @@
+"""The dam break of the paper's section 3 (Buchner 2002; Colagrossi & Landrini 2003) against
+experimental data nobody here produced (../shared/refdata/):
+
+- wall pressure at sensor P1 against Buchner's experiment: arrival time, plateau mean and RMS
+  difference (josephine.analysis.dambreak), at the paper's probe height 0.192 H;
+- the surge front of a column of height 2a against Martin & Moyce (1952).
+
+The default tutorial (H/dx = 40) runs in CI; H/dx = 80 is marked slow (`pytest -m slow`).
+"""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from casebuilder import REFDATA, run_program, tank_walls, write_case
+
+from josephine.analysis.dambreak import load_reference, nondimensional, score
+from josephine.io.fields import read_field
+from josephine.io.functionobjectfiles import read_column_file
+from josephine.io.timedirs import list_times
+
+TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "damBreak"
+H, RHO0, G = 0.6, 1000.0, 9.81
+PROBE_HEIGHTS = (0.16, 0.1152, 0.12)  # the tutorial's probes, in this order
+COMPARED = 1  # 0.192 H, the height of the paper's figure 3
+
+
+def run_tutorial(tmp_path: Path, resolution: int) -> dict:
+    case = tmp_path / "damBreak"
+    shutil.copytree(
+        TUTORIAL, case, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*")
+    )
+    particle_dict = case / "system" / "particleDict"
+    text = particle_dict.read_text()
+    assert "resolution      40;" in text
+    particle_dict.write_text(text.replace("resolution      40;", f"resolution      {resolution};"))
+    run_program("josephineParticles", case)
+    log = run_program("josephineSolver", case).stdout
+    t, p = read_column_file(case / "postProcessing" / "wallPressure" / "0" / "p")
+    t_ref, p_ref = load_reference(REFDATA / "db2d_pressure_Buchner2002_P1_digitized_trixi.csv")
+    scores = {}
+    for k, height in enumerate(PROBE_HEIGHTS):
+        ts, ps = nondimensional(t, p[:, k], height=H, rho0=RHO0, g=G)
+        scores[height] = score(ts, ps, t_ref, p_ref)
+        print(f"H/dx = {resolution}, probe y = {height} m: {scores[height]}")
+    print(log.strip().splitlines()[-3])
+    return scores
+
+
+def check_pressure(scores: dict, t_ref_arrival: float, p_ref_plateau: float, rms_bound: float):
+    s = scores[PROBE_HEIGHTS[COMPARED]]
+    # The issue's targets: arrival within 0.1 in t sqrt(g/H); plateau mean within 15 %.
+    assert abs(s.arrival - t_ref_arrival) < 0.1, s
+    assert abs(s.plateau / p_ref_plateau - 1) < 0.15, s
+    # RMS below PySPH's 0.43 at the same resolution (the issue's figure for scale).
+    assert s.rms < rms_bound, s
+
+
+def reference_measures():
+    from josephine.analysis.dambreak import arrival_time, plateau_mean
+
+    t_ref, p_ref = load_reference(REFDATA / "db2d_pressure_Buchner2002_P1_digitized_trixi.csv")
+    return arrival_time(t_ref, p_ref), plateau_mean(t_ref, p_ref)
+
+
+def test_wall_pressure_against_buchner(tmp_path):
+    arrival, plateau = reference_measures()
+    check_pressure(run_tutorial(tmp_path, 40), arrival, plateau, rms_bound=0.43)
+
+
+@pytest.mark.slow
+def test_wall_pressure_against_buchner_fine(tmp_path):
+    arrival, plateau = reference_measures()
+    check_pressure(run_tutorial(tmp_path, 80), arrival, plateau, rms_bound=0.43)
+
+
+# ------------------------------------------------------------------------------------------
+A = 0.3  # column width a (m); height 2a
+
+
+def front_history(tmp_path: Path, a_over_dx: int):
+    g_scale = np.sqrt(2 * G / A)
+    t_end = 3.0 / g_scale
+    case = write_case(
+        tmp_path / "front",
+        control={
+            "endTime": float(t_end),
+            "deltaT": 1e-5,
+            "maxCo": 0.4,
+            "writeControl": "adjustableRunTime",
+            "writeInterval": float(t_end / 30),
+        },
+        particles={
+            "dx": A / a_over_dx,
+            "walls": {k: v for k, v in tank_walls(6 * A).items() if k != "right"},
+            "fluid": {"column": {"type": "box", "min": [0, 0, 0], "max": [A, 2 * A, 0]}},
+        },
+        physical={"rho0": RHO0, "maxVelocity": float(2 * np.sqrt(G * 2 * A))},
+    )
+    run_program("josephineParticles", case)
+    run_program("josephineSolver", case)
+    dx = A / a_over_dx
+    history = []
+    for t, folder in list_times(case):
+        x = read_field(folder / "x")
+        history.append((t * g_scale, (x[:, 0].max() + dx / 2) / A))
+    return np.array(history)
+
+
+def test_surge_front_against_martin_moyce(tmp_path):
+    front = front_history(tmp_path, 20)
+    mm = np.loadtxt(REFDATA / "db2d_front_MM1952_n2_a2p25in_pysph.csv", delimiter=",", comments="#")
+    ko = np.loadtxt(REFDATA / "db2d_front_KO1996_MPS_pysph.csv", delimiter=",", comments="#")
+    window = (front[:, 0] >= 1.9) & (front[:, 0] <= ko[-1, 0])
+    sim = front[window]
+    vs_mm = np.interp(sim[:, 0], mm[:, 0], mm[:, 1])
+    vs_ko = np.interp(sim[:, 0], ko[:, 0], ko[:, 1])
+    lead_mm = sim[:, 1] / vs_mm - 1
+    lead_ko = sim[:, 1] / vs_ko - 1
+    print("T, x/a, MM, KO-MPS:", np.column_stack([sim, vs_mm, vs_ko]).round(3).tolist())
+    # The experiment lags inviscid slip-wall solutions (the bed's friction, the time the gate
+    # takes to lift): Koshizuka & Oka's MPS solution (numerical, ../shared/refdata) leads it by
+    # 12-16 % over T = 1.9..2.94. A lead over the experiment of up to 17 % is that gap; against
+    # the MPS solution the front must agree within 5 %.
+    assert (lead_mm > 0).all() and (lead_mm < 0.17).all(), lead_mm
+    assert (np.abs(lead_ko) < 0.05).all(), lead_ko
