@@ -12,7 +12,7 @@ from josephine.cli.log import Progress, banner, end_banner
 from josephine.errors import JosephineError
 from josephine.io.particlefields import read_particles
 from josephine.io.timedirs import list_times, select_times
-from josephine.simulation.functionobjects import Probes, make_function_objects
+from josephine.simulation.functionobjects import function_objects_of_type
 from josephine.simulation.scene import Scene
 
 
@@ -29,16 +29,9 @@ def main() -> int:
     )
     if not times:
         raise JosephineError(f"case '{opts.case}' has no written time to sample")
-    probes = [
-        fo
-        for fo in make_function_objects(settings.control.functions, opts.case, times[0][1].name)
-        if isinstance(fo, Probes)
-    ]
-    if not probes:
-        raise JosephineError(
-            "system/controlDict has no function object of type probes",
-            file=str(opts.case / "system/controlDict"),
-        )
+    probes = function_objects_of_type(settings, "probes")
+    for fo in probes:
+        fo.open(opts.case, times[0][1].name)
     scene = Scene.from_settings(settings)
     progress = Progress(len(times), 0, label="Times")
     for k, (t, folder) in enumerate(times):

@@ -173,6 +173,17 @@ class DictReader:
             out.append(tuple(float(v) for v in item))
         return out
 
+    def numbers(self, key: str, default=REQUIRED) -> list[float]:
+        """A non-empty list of finite numbers `(1 1.5 2)`."""
+        value = self._get(key, default)
+        if key not in self.d:
+            return value
+        ok = isinstance(value, list) and value
+        ok = ok and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+        if not ok or not all(math.isfinite(v) for v in value):
+            raise self.error(key, f"keyword '{key}' expects a list of numbers like (1 1.5 2)")
+        return [float(v) for v in value]
+
     def words(self, key: str, default=REQUIRED) -> list[str]:
         value = self._get(key, default)
         if key in self.d and not (

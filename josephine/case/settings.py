@@ -240,12 +240,55 @@ def read_physical(case: Path) -> PhysicalSettings:
 
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
+class PistonSettings:
+    """`motion { type piston; ... }` of a wall: the wavemaker of the paper's section 4.
+
+    | keyword     | meaning                                                   | default  |
+    |-------------|-----------------------------------------------------------|----------|
+    | amplitude   | a (m): x_b = a sin(2 pi f t), stroke 2a                   | required |
+    | frequency   | f (Hz)                                                    | required |
+    | rampTime    | smooth start-up over this time (s)                        | 2 / f    |
+    | secondOrder | add Madsen's second-order correction (suppresses the free | no       |
+    |             | second harmonic)                                          |          |
+    | depth       | still-water depth h (m), for Madsen's correction          | highest  |
+    |             |                                                           | surfaceLevel |
+    """
+
+    amplitude: float
+    frequency: float
+    ramp_time: float
+    second_order: bool
+    depth: float | None
+
+
+@dataclass(frozen=True)
 class WallSettings:
-    """A planar slip wall: a point on it and its unit normal pointing into the fluid."""
+    """A planar slip wall: a point on it and its unit normal pointing into the fluid; a piston
+    moves it along its normal."""
 
     name: str
     point: tuple[float, float]
     normal: tuple[float, float]
+    motion: PistonSettings | None = None
+
+
+@dataclass(frozen=True)
+class AbsorbingZoneSettings:
+    """`absorbingZone { ... }` of particleDict (josephine.boundaries.absorber).
+
+    | keyword        | meaning                                                | default   |
+    |----------------|--------------------------------------------------------|-----------|
+    | end            | x of the zone's far end (m), usually the end wall      | required  |
+    | length         | L_t (m)                                                | one wave- |
+    |                |                                                        | length    |
+    | strength       | fraction of the acceleration cancelled at the end      | 1         |
+    | relaxationTime | tau (s) of the velocity relaxation                     | 1 / (2 pi f) |
+    """
+
+    end: float
+    length: float | None
+    strength: float
+    relaxation_time: float | None
 
 
 @dataclass(frozen=True)
@@ -278,6 +321,16 @@ class ParticleSettings:
     dx: float
     walls: tuple[WallSettings, ...]
     regions: tuple[RegionSettings, ...]
+    absorbing_zone: AbsorbingZoneSettings | None = None
+
+    @property
+    def still_water_level(self) -> float:
+        return max(r.surface_level for r in self.regions)
+
+    @property
+    def piston(self) -> PistonSettings | None:
+        moving = [w.motion for w in self.walls if w.motion is not None]
+        return moving[0] if moving else None
 
 
 def _plane(v: tuple[float, ...], r: DictReader, key: str) -> tuple[float, float]:
@@ -298,7 +351,21 @@ def read_particles(case: Path) -> ParticleSettings:
             length = math.hypot(*normal)
             if length == 0.0:
                 raise sub.error("normal", "the wall normal must not be zero")
-            walls.append(WallSettings(name, point, (normal[0] / length, normal[1] / length)))
+            motion = None
+            m = sub.subdict("motion", None)
+            if m is not None:
+                m.word("type", ("piston",))
+                frequency = m.scalar("frequency", positive=True)
+                motion = PistonSettings(
+                    amplitude=m.scalar("amplitude", non_negative=True),
+                    frequency=frequency,
+                    ramp_time=m.scalar("rampTime", 2.0 / frequency, positive=True),
+                    second_order=m.switch("secondOrder", False),
+                    depth=m.scalar("depth", None, positive=True),
+                )
+                m.finish()
+            unit = (normal[0] / length, normal[1] / length)
+            walls.append(WallSettings(name, point, unit, motion))
             sub.finish()
         w.finish()
     regions = []
@@ -324,8 +391,25 @@ def read_particles(case: Path) -> ParticleSettings:
     if not regions:
         raise f.error(None, "'fluid' must hold at least one region")
     f.finish()
+    zone = None
+    z = r.subdict("absorbingZone", None)
+    if z is not None:
+        zone = AbsorbingZoneSettings(
+            end=z.scalar("end"),
+            length=z.scalar("length", None, positive=True),
+            strength=z.scalar("strength", 1.0, non_negative=True),
+            relaxation_time=z.scalar("relaxationTime", None, positive=True),
+        )
+        if zone.strength > 1.0:
+            raise z.error("strength", "strength is the fraction cancelled: at most 1")
+        pistons = [w for w in walls if w.motion is not None]
+        if (zone.length is None or zone.relaxation_time is None) and not pistons:
+            raise z.error(None, "give 'length' and 'relaxationTime': no piston sets the defaults")
+        z.finish()
+    if sum(w.motion is not None for w in walls) > 1:
+        raise r.error("walls", "only one wall can be a piston")
     r.finish()
-    return ParticleSettings(dx, tuple(walls), tuple(regions))
+    return ParticleSettings(dx, tuple(walls), tuple(regions), zone)
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,10 @@ import numpy as np
 
 from josephine.case.reader import DictReader
 from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings
+from josephine.errors import JosephineError
 from josephine.io.functionobjectfiles import ColumnFile, probe_header
-from josephine.neighbours.celllist import WP, WRHO, WU, WV, Neighbourhood
-from josephine.physics.interpolation import interpolate
+from josephine.neighbours.celllist import WP, WRHO, WU, WV, WY, Neighbourhood
+from josephine.physics.interpolation import DRY_THRESHOLD, interpolate
 from josephine.simulation.scene import Scene
 from josephine.simulation.schedule import Schedule
 
@@ -42,7 +43,7 @@ class Probes:
     | writeInterval  | steps or seconds between samples                   | 1        |
     """
 
-    def __init__(self, fo: FunctionObjectSettings, case: Path, start_time_name: str):
+    def __init__(self, fo: FunctionObjectSettings, particles):
         r = fo.reader
         self.name = fo.name
         self.fields = r.words("fields")
@@ -55,8 +56,12 @@ class Probes:
         self.points = np.ascontiguousarray(locations[:, :2])
         self.schedule = read_schedule(r)
         r.finish()
-        header, columns = probe_header(np.column_stack([self.points, np.zeros(len(self.points))]))
         self.columns = np.array([c for f in self.fields for c in PROBE_FIELDS[f]], dtype=np.int64)
+        self.files: dict[str, ColumnFile] = {}
+
+    def open(self, case: Path, start_time_name: str) -> None:
+        """Start the output files of a run that begins at `start_time_name`."""
+        header, columns = probe_header(np.column_stack([self.points, np.zeros(len(self.points))]))
         self.files = {
             f: ColumnFile(case, self.name, start_time_name, f, header, columns) for f in self.fields
         }
@@ -79,12 +84,75 @@ class Probes:
             f.close()
 
 
-FUNCTION_OBJECT_TYPES = {"probes": Probes}
+class WaveGauges:
+    """Free-surface elevation eta(t) at fixed x, written as postProcessing/<name>/<start>/eta.
+
+    Method: along the vertical through each gauge the SPH kernel sum sum_j eta(x - x_j) V_j
+    (fluid and ghosts) is sampled every dx/4; it is 1 inside the water and falls to 1/2 where
+    the kernel's support is half in the water, which is taken as the surface. eta is the
+    highest crossing of 1/2 (linear between samples) minus the still-water level.
+
+    | keyword         | meaning                                          | default          |
+    |-----------------|--------------------------------------------------|------------------|
+    | type            | waveGauges                                       | required         |
+    | x               | (x1 x2 ...) gauge positions (m)                  | required         |
+    | stillWaterLevel | height of the still water (m)                    | highest surfaceLevel |
+    | writeControl    | timeStep, runTime or adjustableRunTime           | timeStep         |
+    | writeInterval   | steps or seconds between samples                 | 1                |
+    """
+
+    def __init__(self, fo: FunctionObjectSettings, particles):
+        r = fo.reader
+        self.name = fo.name
+        self.x = np.array(r.numbers("x"))
+        self.level = r.scalar("stillWaterLevel", particles.still_water_level)
+        self.schedule = read_schedule(r)
+        r.finish()
+        self.step = particles.dx / 4.0
+        self.file: ColumnFile | None = None
+
+    def open(self, case: Path, start_time_name: str) -> None:
+        """Start the output file of a run that begins at `start_time_name`."""
+        header = [f"Gauge {k} x = {x:g}" for k, x in enumerate(self.x)]
+        header.append(f"still water level {self.level:g} m; eta = surface height - level (m)")
+        columns = [str(k) for k in range(len(self.x))]
+        self.file = ColumnFile(case, self.name, start_time_name, "eta", header, columns)
+
+    def elevations(self, nb: Neighbourhood, scene: Scene) -> np.ndarray:
+        top = nb.work[:, WY].max() + scene.kernel.cutoff
+        heights = np.arange(0.0, top, self.step)
+        points = np.column_stack([np.repeat(self.x, len(heights)), np.tile(heights, len(self.x))])
+        sums = interpolate(
+            nb, scene.kernel, points, np.empty(0, np.int64), np.empty((len(points), 0))
+        )
+        sums = sums.reshape(len(self.x), len(heights))
+        eta = np.full(len(self.x), np.nan)
+        for g, column in enumerate(sums):
+            wet = np.flatnonzero(column >= DRY_THRESHOLD)
+            if len(wet) == 0:
+                continue
+            k = wet[-1]
+            if k + 1 < len(heights):
+                frac = (column[k] - DRY_THRESHOLD) / (column[k] - column[k + 1])
+                eta[g] = heights[k] + frac * self.step - self.level
+            else:
+                eta[g] = heights[k] - self.level
+        return eta
+
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene) -> None:
+        self.file.append(t, list(self.elevations(nb, scene)))
+
+    def close(self) -> None:
+        if self.file is not None:
+            self.file.close()
 
 
-def make_function_objects(
-    functions: list[FunctionObjectSettings], case: Path, start_time_name: str
-) -> list:
+FUNCTION_OBJECT_TYPES = {"probes": Probes, "waveGauges": WaveGauges}
+
+
+def make_function_objects(functions: list[FunctionObjectSettings], particles) -> list:
+    """The function objects of controlDict's `functions`, not yet writing (see `open`);
+    `particles` are the case's ParticleSettings (spacing, still-water level for defaults)."""
     out = []
     for fo in functions:
         cls = FUNCTION_OBJECT_TYPES.get(fo.type)
@@ -94,5 +162,22 @@ def make_function_objects(
                 f"unknown function object type '{fo.type}'; known: "
                 f"{', '.join(FUNCTION_OBJECT_TYPES)}",
             )
-        out.append(cls(fo, case, start_time_name))
+        out.append(cls(fo, particles))
     return out
+
+
+def function_objects_of_type(settings, type_name: str) -> list:
+    """The function objects of the case's controlDict of one type (e.g. "probes"), for the
+    post-processing programs; an error naming controlDict if there is none."""
+    cls = FUNCTION_OBJECT_TYPES[type_name]
+    found = [
+        fo
+        for fo in make_function_objects(settings.control.functions, settings.particles)
+        if isinstance(fo, cls)
+    ]
+    if not found:
+        raise JosephineError(
+            f"system/controlDict has no function object of type {type_name}",
+            file=str(settings.root / "system/controlDict"),
+        )
+    return found

@@ -101,7 +101,9 @@ class Solver:
             force_number=settings.solution.force_number,
         )
         start_name = time_name(self.t, c.time_precision)
-        self.function_objects = make_function_objects(c.functions, settings.root, start_name)
+        self.function_objects = make_function_objects(c.functions, settings.particles)
+        for fo in self.function_objects:
+            fo.open(settings.root, start_name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)
         self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
         self.pairs = 0
@@ -229,7 +231,8 @@ class Solver:
         """Reflect particles that crossed a wall by less than half a spacing; deeper is a
         blow-up, returned as its diagnosis."""
         y = self.particles.y
-        n, deep, wall = reflect_at_walls(y, self.scene.walls, WALL_PENETRATION * self.scene.dx)
+        walls = self.scene.walls_at(self.t)
+        n, deep, wall = reflect_at_walls(y, walls, WALL_PENETRATION * self.scene.dx)
         self.reflections += n
         if deep < 0:
             return None

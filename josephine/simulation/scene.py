@@ -7,12 +7,16 @@ use is None here and absent from the compiled loop (see `josephine.physics.terms
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from josephine.analysis.waves import linear_wavenumber, madsen_second_amplitude
+from josephine.boundaries.absorber import AbsorbingZone, absorb
 from josephine.boundaries.ghosts import Walls, make_ghosts
-from josephine.case.settings import CaseSettings
+from josephine.boundaries.piston import PistonMotion
+from josephine.case.settings import CaseSettings, PistonSettings
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
 from josephine.particles.state import DIM
@@ -38,8 +42,10 @@ class Scene:
     gravity: tuple[float, float]
     viscosity: MorrisViscosity | None
     density_flux: RusanovFlux | None
-    walls: Walls
+    walls: Walls  # at rest (t = 0)
     wall_names: tuple[str, ...]
+    piston: tuple[int, PistonMotion] | None = None  # the moving wall and its motion
+    absorbing_zone: AbsorbingZone | None = None
 
     @classmethod
     def from_settings(cls, s: CaseSettings) -> Scene:
@@ -59,22 +65,46 @@ class Scene:
             [w.point for w in s.particles.walls], [w.normal for w in s.particles.walls]
         )
         names = tuple(w.name for w in s.particles.walls)
-        return cls(dx, kernel, eos, phys.gravity, viscosity, flux, walls, names)
+        g = math.hypot(*phys.gravity)
+        piston = None
+        depth = s.particles.still_water_level
+        for index, wall in enumerate(s.particles.walls):
+            if wall.motion is not None:
+                piston = (index, piston_motion(wall.motion, depth, g))
+        zone = None
+        z = s.particles.absorbing_zone
+        if z is not None:
+            p = s.particles.piston
+            omega = 2.0 * math.pi * p.frequency if p is not None else None
+            length = z.length or 2.0 * math.pi / linear_wavenumber(omega, depth, g)
+            tau = z.relaxation_time or 1.0 / omega
+            zone = AbsorbingZone(z.end - length, length, z.strength, tau)
+        return cls(dx, kernel, eos, phys.gravity, viscosity, flux, walls, names, piston, zone)
 
     @property
     def nu(self) -> float:
         return 0.0 if self.viscosity is None else self.viscosity.mu / self.eos.rho0
 
+    def walls_at(self, t: float) -> Walls:
+        """The walls at time t: the piston displaced along its normal, with its velocity and
+        acceleration."""
+        if self.piston is None:
+            return self.walls
+        index, motion = self.piston
+        x, v, a = motion.state(t)
+        n = self.walls.normal[index]
+        point = self.walls.point.copy()
+        velocity = self.walls.velocity.copy()
+        acceleration = self.walls.acceleration.copy()
+        point[index] += x * n
+        velocity[index] = v * n
+        acceleration[index] = a * n
+        return Walls(point, self.walls.normal, velocity, acceleration)
+
     def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:
         """Ghosts of the state at time t and the cell-sorted work set of fluid and ghosts."""
-        ghosts = make_ghosts(
-            y,
-            m,
-            self.walls,
-            self.kernel.cutoff,
-            self.eos,
-            np.asarray(self.gravity),
-        )
+        walls = self.walls_at(t)
+        ghosts = make_ghosts(y, m, walls, self.kernel.cutoff, self.eos, np.asarray(self.gravity))
         nb, ok = build_neighbourhood(y, m, ghosts, self.eos, self.kernel.cutoff)
         if not ok:
             raise NeighbourSearchFailed(
@@ -87,7 +117,16 @@ class Scene:
         interactions and the neighbourhood it used."""
         nb = self.neighbourhood(y, m, t)
         pairs = evaluate_rhs(nb, self.kernel, self.gravity, self.viscosity, self.density_flux, dydt)
+        if self.absorbing_zone is not None:
+            absorb(self.absorbing_zone, y, dydt)
         return pairs, nb
+
+
+def piston_motion(p: PistonSettings, depth: float, g: float) -> PistonMotion:
+    a2 = 0.0
+    if p.second_order:
+        a2 = madsen_second_amplitude(p.amplitude, 2.0 * math.pi * p.frequency, p.depth or depth, g)
+    return PistonMotion(p.amplitude, p.frequency, p.ramp_time, a2)
 
 
 def static_walls(points, normals) -> Walls:

@@ -69,7 +69,9 @@ def test_probes_utility_matches_the_run(tmp_path):
     case = copy_tutorial(tmp_path / "damBreak", end_time=0.04)
     # probes in the water, where the values are not trivially zero
     set_entry(
-        case / "system/controlDict", "probeLocations", "((0.3 0.1 0) (0 0.3 0) (1.1 0.5 0))",
+        case / "system/controlDict",
+        "probeLocations",
+        "((0.3 0.1 0) (0 0.3 0) (1.1 0.5 0))",
         nested=True,
     )
     run_program("josephineParticles", case)

@@ -167,7 +167,7 @@ def test_dambreak_tutorial(dambreak):
 
 
 def test_dambreak_probes(dambreak):
-    (fo,) = make_function_objects(read_control(dambreak).functions, dambreak, "0")
+    (fo,) = make_function_objects(read_control(dambreak).functions, read_particles(dambreak))
     try:
         assert isinstance(fo, Probes) and fo.name == "wallPressure" and fo.fields == ["p"]
         written = parse_file(dambreak / CD)["functions"]["wallPressure"]["probeLocations"]
@@ -211,7 +211,7 @@ def test_timestep_write_interval_and_probe_defaults(tmp_path):
     case = make_case(tmp_path, control=control)
     c = read_control(case)
     assert c.write_control == "timeStep" and c.write_interval == 5.0
-    (fo,) = make_function_objects(c.functions, case, "0")
+    (fo,) = make_function_objects(c.functions, read_particles(case))
     try:
         assert fo.schedule.control == "timeStep" and fo.schedule.interval == 1.0
     finally:
@@ -529,7 +529,7 @@ def test_bad_function_object(tmp_path, change, key, expected):
     case = make_case(tmp_path, control={**CONTROL, "functions": {"pr": {**PROBES, **change}}})
     functions = read_control(case).functions
     with pytest.raises(JosephineError) as info:
-        make_function_objects(functions, case, "0")
+        make_function_objects(functions, read_particles(case))
     line = opening_line(case, CD, "pr") if "missing" in expected else line_of(case, CD, key)
     check_error(info.value, CD, line, key, expected, "functions/pr")
 
@@ -552,7 +552,7 @@ def test_probe_locations_of_mixed_size(tmp_path):
     fo = {**PROBES, "probeLocations": [[0.1, 0.1], [0.1, 0.2, 0]]}
     case = make_case(tmp_path, control={**CONTROL, "functions": {"pr": fo}})
     with pytest.raises(JosephineError) as info:
-        make_function_objects(read_control(case).functions, case, "0")
+        make_function_objects(read_control(case).functions, read_particles(case))
     check_error(info.value, CD, line_of(case, CD, "probeLocations"), "probeLocations")
 
 

@@ -121,7 +121,8 @@ def test_surge_front_against_martin_moyce(tmp_path):
     print("T, x/a, MM, KO-MPS:", np.column_stack([sim, vs_mm, vs_ko]).round(3).tolist())
     # The experiment lags inviscid slip-wall solutions (the bed's friction, the time the gate
     # takes to lift): Koshizuka & Oka's MPS solution (numerical, ../shared/refdata) leads it by
-    # 12-16 % over T = 1.9..2.94. A lead over the experiment of up to 17 % is that gap; against
-    # the MPS solution the front must agree within 5 %.
-    assert (lead_mm > 0).all() and (lead_mm < 0.17).all(), lead_mm
+    # 12-16 % over T = 1.9..2.94. The front must lead the experiment, by no more than the MPS
+    # solution does plus 3 %, and agree with the MPS solution within 5 %.
+    ko_lead = vs_ko / vs_mm - 1
+    assert (lead_mm > 0).all() and (lead_mm < ko_lead + 0.03).all(), lead_mm
     assert (np.abs(lead_ko) < 0.05).all(), lead_ko

@@ -1,0 +1,139 @@
+"""Wave-channel analysis from gauge records: what the paper's figure 5 tabulates, plus the
+wave height against Biesel, its decay along the channel, and the absorber's reflection.
+
+Methods (all over the last `periods` whole wave periods of the record):
+
+- wave height H at a gauge: mean crest-to-trough height over those periods (temporal);
+- wavelength L_s: from the phase of the fundamental along the gauges between one wavelength
+  from the piston and the absorbing zone (spatial: the phase grows by 2 pi per wavelength);
+- reflection K_R: Goda & Suzuki's two-gauge method on the pair of those gauges whose spacing
+  is closest to a quarter wavelength (far from the method's singularity at half a wavelength);
+- decay: the fitted slope of ln(first-harmonic amplitude) along the gauges, per wavelength.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from josephine.analysis.waves import (
+    biesel_height_over_stroke,
+    goda_suzuki,
+    harmonic,
+    linear_wavenumber,
+    stokes3_wavenumber,
+    wavelength_from_phases,
+    whole_periods,
+)
+
+
+@dataclass(frozen=True)
+class ChannelResult:
+    frequency: float
+    wavelength: float  # L_s, SPH (m)
+    linear: float  # L_t, linear dispersion = Stokes 2nd order (m)
+    stokes3: float  # L_t3, Fenton's third order with the measured height (m)
+    height: float  # H at the gauge nearest two wavelengths from the piston (m)
+    height_x: float  # that gauge's position (m)
+    biesel: float  # Biesel's first-order height for the stroke (m)
+    decay_per_wavelength: float  # relative height loss per wavelength
+    reflection: float  # K_R
+    reflection_gauges: tuple[float, float]
+
+    @property
+    def error_linear(self) -> float:
+        return (self.wavelength - self.linear) / self.linear
+
+    @property
+    def error_stokes3(self) -> float:
+        return (self.wavelength - self.stokes3) / self.stokes3
+
+    @property
+    def steepness(self) -> float:
+        return self.height / self.wavelength
+
+    HEADER = (
+        "  f (Hz)   L_s (m)   L_t (m)  L_t3 (m)  (L_s-L_t)/L_t  (L_s-L_t3)/L_t3   H/L_s"
+        "   H/H_Biesel  decay/L    K_R"
+    )
+
+    def row(self) -> str:
+        return (
+            f"{self.frequency:8.3g}  {self.wavelength:8.4f}  {self.linear:8.4f}  "
+            f"{self.stokes3:8.4f}  {100 * self.error_linear:12.1f} %  "
+            f"{100 * self.error_stokes3:13.1f} %  {self.steepness:7.3f}  "
+            f"{self.height / self.biesel:10.3f}  {100 * self.decay_per_wavelength:5.1f} %  "
+            f"{self.reflection:6.3f}"
+        )
+
+
+def crest_to_trough(t: np.ndarray, eta: np.ndarray, frequency: float) -> float:
+    """Mean over whole periods of (max - min) of eta in each period."""
+    period = 1.0 / frequency
+    heights = []
+    start = t[0]
+    while start + period <= t[-1] + 1e-9:
+        window = (t >= start - 1e-12) & (t < start + period - 1e-12)
+        heights.append(eta[window].max() - eta[window].min())
+        start += period
+    return float(np.mean(heights))
+
+
+def analyse_channel(
+    t: np.ndarray,
+    eta: np.ndarray,
+    x: np.ndarray,
+    *,
+    frequency: float,
+    amplitude: float,
+    depth: float,
+    zone_start: float,
+    periods: int = 5,
+    g: float = 9.81,
+) -> ChannelResult:
+    """Analyse gauge records eta (T, n_gauges) at positions x over the last `periods`."""
+    omega = 2.0 * math.pi * frequency
+    k_lin = linear_wavenumber(omega, depth, g)
+    l_lin = 2.0 * math.pi / k_lin
+    t_start = t[-1] - periods / frequency
+    window = whole_periods(t, frequency, t_start)
+    tw, ew = t[window], eta[window]
+    usable = (x >= l_lin) & (x <= zone_start) & np.isfinite(ew).all(axis=0)
+    if usable.sum() < 3:
+        raise ValueError(
+            f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
+            f"the absorbing zone at {zone_start:.3g} m"
+        )
+    xs = x[usable]
+    z = np.array([harmonic(tw, ew[:, g_], omega) for g_ in np.flatnonzero(usable)])
+    wavelength = wavelength_from_phases(xs, z)
+    target = 2.0 * l_lin
+    near = np.flatnonzero(usable)[np.argmin(np.abs(xs - target))]
+    height = crest_to_trough(tw, ew[:, near], frequency)
+    k3 = stokes3_wavenumber(omega, depth, height, g)
+    slope = np.polyfit(xs, np.log(np.abs(z)), 1)[0]
+    decay = 1.0 - math.exp(slope * wavelength)
+    # reflection: the pair closest to a quarter wavelength apart, nearest the zone
+    best = None
+    for i in range(len(xs)):
+        for j in range(i + 1, len(xs)):
+            quality = abs((xs[j] - xs[i]) / l_lin - 0.25)
+            key = (round(quality, 2), -xs[j])
+            if best is None or key < best[0]:
+                best = (key, i, j)
+    _, i, j = best
+    a_in, a_re = goda_suzuki(z[i], z[j], k_lin, xs[j] - xs[i])
+    return ChannelResult(
+        frequency=frequency,
+        wavelength=wavelength,
+        linear=l_lin,
+        stokes3=2.0 * math.pi / k3,
+        height=height,
+        height_x=float(x[near]),
+        biesel=biesel_height_over_stroke(k_lin * depth) * 2.0 * amplitude,
+        decay_per_wavelength=decay,
+        reflection=a_re / a_in,
+        reflection_gauges=(float(xs[i]), float(xs[j])),
+    )

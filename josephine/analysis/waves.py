@@ -1,0 +1,103 @@
+"""Regular-wave theory and gauge analysis (../shared/refdata/FORMULAS.md sections 1-4).
+
+| function                   | formula                                                        |
+|----------------------------|----------------------------------------------------------------|
+| linear_wavenumber          | omega^2 = g k tanh(k h)  (Airy; Stokes 2nd order is the same)   |
+| stokes3_wavenumber         | c = c_lin [1 + (kH/2)^2 (2 + 7 S^2) / (4 (1 - S)^2)]            |
+|                            | with S = sech 2kh (Fenton 1985)                                 |
+| biesel_height_over_stroke  | H / S = 4 sinh^2 kh / (sinh 2kh + 2kh)  (Biesel & Suquet 1951)  |
+| madsen_second_amplitude    | (H^2 / 32 h)(3 cosh kh / sinh^3 kh - 2 / m1) (Madsen 1971)      |
+| harmonic                   | least-squares A cos wt + B sin wt over whole periods            |
+| goda_suzuki                | incident and reflected amplitudes from two gauges (1976)        |
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+G = 9.81
+
+
+def linear_wavenumber(omega: float, depth: float, g: float = G) -> float:
+    """k solving omega^2 = g k tanh(k h), by Newton's method from the deep-water value."""
+    k = max(omega * omega / g, omega / math.sqrt(g * depth))
+    for _ in range(60):
+        t = math.tanh(k * depth)
+        f = g * k * t - omega * omega
+        k_new = k - f / (g * t + g * k * depth * (1.0 - t * t))
+        if abs(k_new - k) < 1e-14 * k:
+            return k_new
+        k = k_new
+    return k
+
+
+def stokes3_wavenumber(omega: float, depth: float, height: float, g: float = G) -> float:
+    """k of a Stokes wave of crest-to-trough height H to third order (Fenton's C2 term)."""
+
+    def residual(k):
+        s = 1.0 / math.cosh(2.0 * k * depth)
+        c = math.sqrt(g / k * math.tanh(k * depth))
+        c *= 1.0 + (k * height / 2.0) ** 2 * (2.0 + 7.0 * s * s) / (4.0 * (1.0 - s) ** 2)
+        return k * c - omega
+
+    k = linear_wavenumber(omega, depth, g)
+    for _ in range(60):
+        dk = 1e-7 * k
+        step = residual(k) / ((residual(k + dk) - residual(k - dk)) / (2 * dk))
+        k -= step
+        if abs(step) < 1e-13 * k:
+            break
+    return k
+
+
+def biesel_height_over_stroke(kh: float) -> float:
+    """First-order piston transfer function H / S (S: full stroke, peak to peak)."""
+    return 4.0 * math.sinh(kh) ** 2 / (math.sinh(2.0 * kh) + 2.0 * kh)
+
+
+def madsen_second_amplitude(first_amplitude: float, omega: float, depth: float, g=G) -> float:
+    """Amplitude of Madsen's sin(2 w t) paddle correction for a piston of first-order
+    amplitude a (stroke S0 = 2a) that suppresses the free second harmonic."""
+    k = linear_wavenumber(omega, depth, g)
+    kh = k * depth
+    m1 = biesel_height_over_stroke(kh)
+    height = m1 * 2.0 * first_amplitude
+    return height**2 / (32.0 * depth) * (3.0 * math.cosh(kh) / math.sinh(kh) ** 3 - 2.0 / m1)
+
+
+def whole_periods(t: np.ndarray, frequency: float, t_start: float) -> np.ndarray:
+    """The samples of the last whole number of periods after t_start."""
+    period = 1.0 / frequency
+    n = math.floor((t[-1] - t_start) / period + 1e-9)
+    if n < 1:
+        raise ValueError(f"less than one wave period of record after t = {t_start:g} s")
+    return (t >= t[-1] - n * period - 1e-12) & (t <= t[-1] + 1e-12)
+
+
+def harmonic(t: np.ndarray, eta: np.ndarray, omega: float) -> complex:
+    """Z = A + iB of the best fit eta ~ mean + A cos wt + B sin wt (so that
+    eta = Re(Z e^{-i w t})); |Z| is the amplitude of that harmonic."""
+    basis = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
+    coef, *_ = np.linalg.lstsq(basis, eta, rcond=None)
+    return complex(coef[1], coef[2])
+
+
+def goda_suzuki(z1: complex, z2: complex, k: float, spacing: float) -> tuple[float, float]:
+    """Incident and reflected amplitudes from the harmonics Z1, Z2 of two gauges a distance
+    `spacing` apart (gauge 2 further along the incident direction), Goda & Suzuki (1976) in
+    the complex form of FORMULAS.md section 4. Singular at k spacing = n pi."""
+    delta = k * spacing
+    s = 2j * math.sin(delta)
+    incident = (z2 - z1 * np.exp(-1j * delta)) / s
+    reflected = (z1 * np.exp(1j * delta) - z2) / s
+    return abs(incident), abs(reflected)
+
+
+def wavelength_from_phases(x: np.ndarray, z: np.ndarray) -> float:
+    """Wavelength from the phase of the fundamental along gauges at positions x: the phase of
+    Z = |Z| e^{i(kx)} grows by k per metre (eta = a cos(kx - wt))."""
+    phase = np.unwrap(np.angle(z))
+    slope = np.polyfit(x, phase, 1)[0]
+    return 2.0 * math.pi / abs(slope)

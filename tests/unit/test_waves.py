@@ -1,0 +1,70 @@
+"""Wave theory and gauge analysis against the values of ../shared/refdata/FORMULAS.md, and the
+piston's motion against its own derivatives."""
+
+import math
+
+import numpy as np
+import pytest
+
+from josephine.analysis.waves import (
+    biesel_height_over_stroke,
+    goda_suzuki,
+    harmonic,
+    linear_wavenumber,
+    stokes3_wavenumber,
+    wavelength_from_phases,
+)
+from josephine.boundaries.piston import PistonMotion
+
+
+@pytest.mark.parametrize(
+    "kh, expected", [(0.5, 0.4993), (1.0, 0.9818), (2.0, 1.6816), (3.0, 1.9326)]
+)
+def test_biesel_transfer_function_values(kh, expected):
+    # FORMULAS.md 3.1 quotes four digits
+    assert biesel_height_over_stroke(kh) == pytest.approx(expected, abs=1e-4)
+
+
+def test_linear_dispersion():
+    for omega, depth in [(2 * math.pi * 1.5, 0.3), (1.0, 10.0), (20.0, 0.05)]:
+        k = linear_wavenumber(omega, depth)
+        assert omega**2 == pytest.approx(9.81 * k * math.tanh(k * depth), rel=1e-12)
+
+
+def test_stokes_third_order_against_fenton_case_c():
+    """FORMULAS.md 2.3, case C: H/d = 0.0971, L/d = 2.3152 gives T sqrt(g/d) = 3.7973 to third
+    order (C0 + eps^2 C2)."""
+    d, g = 1.0, 9.81
+    period = 3.7973 * math.sqrt(d / g)
+    k = stokes3_wavenumber(2 * math.pi / period, d, 0.0971 * d, g)
+    # the period is quoted to 5 digits: L/d follows to about 1e-4
+    assert 2 * math.pi / k / d == pytest.approx(2.3152, abs=2e-4)
+
+
+def test_goda_suzuki_recovers_synthetic_waves():
+    """FORMULAS.md 4: a_I = 0.05, a_R = 0.02, k dl = 0.7 recovered to 1e-5."""
+    k, omega, dl = 2 * math.pi / 1.2, 2 * math.pi * 1.1, 0.7 / (2 * math.pi / 1.2)
+    t = np.linspace(0.0, 20 / 1.1, 4001)
+
+    def eta(x):
+        return 0.05 * np.cos(k * x - omega * t) + 0.02 * np.cos(k * x + omega * t + 0.4)
+
+    a_i, a_r = goda_suzuki(harmonic(t, eta(0.3), omega), harmonic(t, eta(0.3 + dl), omega), k, dl)
+    assert a_i == pytest.approx(0.05, abs=1e-5) and a_r == pytest.approx(0.02, abs=1e-5)
+    xs = np.linspace(0.0, 1.0, 5)
+    z = np.array([harmonic(t, 0.05 * np.cos(k * x - omega * t), omega) for x in xs])
+    assert wavelength_from_phases(xs, z) == pytest.approx(1.2, rel=1e-9)
+
+
+def test_piston_velocity_and_acceleration_are_its_derivatives():
+    motion = PistonMotion(amplitude=0.01, frequency=1.5, ramp_time=1.3, second_amplitude=0.001)
+    h = 1e-6
+    for t in (0.1, 0.7, 1.29, 1.31, 2.5):
+        x_m, v_m, _ = motion.state(t - h)
+        x_p, v_p, _ = motion.state(t + h)
+        _, v, a = motion.state(t)
+        assert v == pytest.approx((x_p - x_m) / (2 * h), rel=1e-6, abs=1e-10)
+        assert a == pytest.approx((v_p - v_m) / (2 * h), rel=1e-5, abs=1e-8)
+    assert motion.state(0.0) == (0.0, 0.0, 0.0)
+    # the ramp starts with zero velocity: no impulsive start
+    assert abs(motion.state(1e-4)[1]) < 1e-5

@@ -1,0 +1,53 @@
+"""The wave channel of the paper's section 4.2 at a coarse resolution: a regular wave from the
+piston, its wavelength against linear dispersion (../shared/refdata/FORMULAS.md section 1),
+its height against Biesel's transfer function (section 3.1) and the absorbing zone's
+reflection by the two-gauge method of Goda & Suzuki (section 4)."""
+
+import re
+import shutil
+from pathlib import Path
+
+from casebuilder import run_program
+
+TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "waveChannel"
+
+
+def set_entry(path: Path, key: str, value: str) -> None:
+    text, n = re.subn(rf"^{key}(\s+)[^;]*;", rf"{key}\g<1>{value};", path.read_text(), flags=re.M)
+    assert n == 1, key
+    path.write_text(text)
+
+
+def run_channel(tmp_path: Path, *, frequency: float, resolution: int, end_time: float):
+    case = tmp_path / "waveChannel"
+    shutil.copytree(
+        TUTORIAL, case, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*", "sweep")
+    )
+    set_entry(case / "system/particleDict", "frequency", f"{frequency:g}")
+    set_entry(case / "system/particleDict", "resolution", str(resolution))
+    set_entry(case / "system/controlDict", "endTime", f"{end_time:g}")
+    run_program("josephineParticles", case)
+    run_program("josephineSolver", case)
+    out = run_program("josephineWaves", case, "-row").stdout.split()
+    print(" ".join(out))
+    return {
+        "wavelength": float(out[1]),
+        "linear": float(out[2]),
+        "error_linear": float(out[4]) / 100,
+        "height_over_biesel": float(out[9]),
+        "reflection": float(out[12]),
+    }
+
+
+def test_wave_channel_coarse(tmp_path):
+    r = run_channel(tmp_path, frequency=1.5, resolution=15, end_time=10.0)
+    # Wavelength within 3 % of linear dispersion: the paper's own SPH was 1.1 % off at this
+    # frequency; the spatial phase fit over ~2 wavelengths of gauges resolves ~0.5 %, and a
+    # 15-layer column adds dispersion error of a few tenths of a percent (measured below).
+    assert abs(r["error_linear"]) < 0.03, r
+    # The absorbing zone reflects less than 10 % at this coarse resolution (the paper: < 5 %
+    # at its resolution; the two-gauge estimate itself carries ~2 % noise from the
+    # second harmonic and the gauge spacing).
+    assert r["reflection"] < 0.10, r
+    # Height within 15 % of Biesel's first-order value two wavelengths from the piston.
+    assert abs(r["height_over_biesel"] - 1) < 0.15, r
