@@ -1,5 +1,6 @@
-"""josephineProbes: sample the probes function objects of system/controlDict over written
-times, with the same code the solver runs during a run (`josephine.simulation.functionobjects`).
+"""josephineProbes: sample the probes and waveGauges function objects of system/controlDict
+over written times, with the same code the solver runs during a run
+(`josephine.simulation.functionobjects`).
 
 Writes postProcessing/<name>/<firstSelectedTime>/<field>, as the solver would have.
 """
@@ -18,7 +19,8 @@ from josephine.simulation.scene import Scene
 
 def main() -> int:
     args = ProgramArguments(
-        "josephineProbes", "Sample the probes of system/controlDict over written times."
+        "josephineProbes",
+        "Sample the probes and wave gauges of system/controlDict over written times.",
     )
     args.add_time_selection()
     opts = args.parse()
@@ -29,7 +31,7 @@ def main() -> int:
     )
     if not times:
         raise JosephineError(f"case '{opts.case}' has no written time to sample")
-    probes = function_objects_of_type(settings, "probes")
+    probes = function_objects_of_type(settings, "probes", "waveGauges")
     for fo in probes:
         fo.open(opts.case, times[0][1].name)
     scene = Scene.from_settings(settings)

@@ -166,18 +166,18 @@ def make_function_objects(functions: list[FunctionObjectSettings], particles) ->
     return out
 
 
-def function_objects_of_type(settings, type_name: str) -> list:
-    """The function objects of the case's controlDict of one type (e.g. "probes"), for the
-    post-processing programs; an error naming controlDict if there is none."""
-    cls = FUNCTION_OBJECT_TYPES[type_name]
+def function_objects_of_type(settings, *type_names: str) -> list:
+    """The function objects of the case's controlDict of the given types (e.g. "probes"),
+    for the post-processing programs; an error naming controlDict if there is none."""
+    classes = tuple(FUNCTION_OBJECT_TYPES[name] for name in type_names)
     found = [
         fo
         for fo in make_function_objects(settings.control.functions, settings.particles)
-        if isinstance(fo, cls)
+        if isinstance(fo, classes)
     ]
     if not found:
         raise JosephineError(
-            f"system/controlDict has no function object of type {type_name}",
+            f"system/controlDict has no function object of type {' or '.join(type_names)}",
             file=str(settings.root / "system/controlDict"),
         )
     return found

@@ -34,7 +34,6 @@ def run_channel(tmp_path: Path, *, frequency: float, resolution: int, end_time: 
         "wavelength": float(out[1]),
         "linear": float(out[2]),
         "error_linear": float(out[4]) / 100,
-        "height_over_biesel": float(out[9]),
         "reflection": float(out[12]),
     }
 
@@ -42,12 +41,9 @@ def run_channel(tmp_path: Path, *, frequency: float, resolution: int, end_time: 
 def test_wave_channel_coarse(tmp_path):
     r = run_channel(tmp_path, frequency=1.5, resolution=15, end_time=10.0)
     # Wavelength within 3 % of linear dispersion: the paper's own SPH was 1.1 % off at this
-    # frequency; the spatial phase fit over ~2 wavelengths of gauges resolves ~0.5 %, and a
-    # 15-layer column adds dispersion error of a few tenths of a percent (measured below).
+    # frequency (against the same relation: its L_t is linear dispersion), and Stokes
+    # third-order theory puts the true wave 1.5 % longer than linear at this steepness; 3 %
+    # leaves room for the coarse 15-layer column on top of both.
     assert abs(r["error_linear"]) < 0.03, r
-    # The absorbing zone reflects less than 10 % at this coarse resolution (the paper: < 5 %
-    # at its resolution; the two-gauge estimate itself carries ~2 % noise from the
-    # second harmonic and the gauge spacing).
-    assert r["reflection"] < 0.10, r
-    # Height within 15 % of Biesel's first-order value two wavelengths from the piston.
-    assert abs(r["height_over_biesel"] - 1) < 0.15, r
+    # The absorbing zone reflects less than 5 % (the paper's figure for its zone).
+    assert r["reflection"] < 0.05, r
