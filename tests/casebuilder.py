@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -9,6 +11,23 @@ from pathlib import Path
 from josephine.case.dictionary import write_dictionary
 
 REFDATA = Path(__file__).resolve().parents[2] / "shared" / "refdata"
+TUTORIALS = Path(__file__).resolve().parents[1] / "tutorials"
+
+
+def copy_tutorial(name: str, dest: Path) -> Path:
+    """A copy of tutorials/<name> without any run output."""
+    ignore = shutil.ignore_patterns("[0-9]*", "postProcessing", "VTK", "log.*", "sweep")
+    shutil.copytree(TUTORIALS / name, dest, ignore=ignore)
+    return dest
+
+
+def set_entry(path: Path, key: str, value: str, *, nested: bool = False) -> None:
+    """Set the one entry `key` of a dictionary file (top level, or inside a sub-dictionary
+    when `nested`), as a user would edit it."""
+    pattern = rf"^(\s+){key}(\s+)[^;]*;" if nested else rf"^(){key}(\s+)[^;]*;"
+    text, n = re.subn(pattern, rf"\g<1>{key}\g<2>{value};", path.read_text(), flags=re.M)
+    assert n == 1, f"{key} not found once in {path}"
+    path.write_text(text)
 
 
 def write_case(

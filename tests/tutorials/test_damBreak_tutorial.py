@@ -1,40 +1,26 @@
 """The damBreak tutorial end to end from a copy: particles, solver, probes during the run and
 afterwards, and a restart from the latest time that gives the uninterrupted run's result."""
 
-import re
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
-from casebuilder import run_program
+from casebuilder import copy_tutorial, run_program, set_entry
 
 from josephine.io.fields import read_field
 from josephine.io.functionobjectfiles import read_column_file
 
-TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "damBreak"
 
-
-def copy_tutorial(dest: Path, *, end_time: float, resolution: int = 20) -> Path:
-    shutil.copytree(
-        TUTORIAL, dest, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*")
-    )
+def copy_damBreak(dest: Path, *, end_time: float, resolution: int = 20) -> Path:
+    copy_tutorial("damBreak", dest)
     set_entry(dest / "system/particleDict", "resolution", str(resolution))
     set_entry(dest / "system/controlDict", "endTime", f"{end_time:g}")
     set_entry(dest / "system/controlDict", "writeInterval", "0.02")
     return dest
 
 
-def set_entry(path: Path, key: str, value: str, *, nested: bool = False) -> None:
-    """Set the one entry `key` (top-level, or inside a sub-dictionary when `nested`)."""
-    pattern = rf"^(\s+){key}(\s+)[^;]*;" if nested else rf"^(){key}(\s+)[^;]*;"
-    text, n = re.subn(pattern, rf"\g<1>{key}\g<2>{value};", path.read_text(), flags=re.M)
-    assert n == 1, f"{key} not found in {path}"
-    path.write_text(text)
-
-
 def test_allrun_produces_wall_pressure(tmp_path):
-    case = copy_tutorial(tmp_path / "damBreak", end_time=0.02)
+    case = copy_damBreak(tmp_path / "damBreak", end_time=0.02)
     result = subprocess.run(["sh", str(case / "Allrun")], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     t, p = read_column_file(case / "postProcessing/wallPressure/0/p")
@@ -44,11 +30,11 @@ def test_allrun_produces_wall_pressure(tmp_path):
 
 
 def test_restart_from_latest_time_is_bitwise(tmp_path):
-    straight = copy_tutorial(tmp_path / "straight", end_time=0.04)
+    straight = copy_damBreak(tmp_path / "straight", end_time=0.04)
     run_program("josephineParticles", straight)
     run_program("josephineSolver", straight)
 
-    restarted = copy_tutorial(tmp_path / "restarted", end_time=0.02)
+    restarted = copy_damBreak(tmp_path / "restarted", end_time=0.02)
     run_program("josephineParticles", restarted)
     run_program("josephineSolver", restarted)
     set_entry(restarted / "system/controlDict", "endTime", "0.04")
@@ -66,7 +52,7 @@ def test_restart_from_latest_time_is_bitwise(tmp_path):
 
 
 def test_probes_utility_matches_the_run(tmp_path):
-    case = copy_tutorial(tmp_path / "damBreak", end_time=0.04)
+    case = copy_damBreak(tmp_path / "damBreak", end_time=0.04)
     # probes in the water, where the values are not trivially zero
     set_entry(
         case / "system/controlDict",

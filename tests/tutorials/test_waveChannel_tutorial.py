@@ -1,29 +1,15 @@
 """The waveChannel tutorial for a few steps from a copy: the piston starts the wave, the gauges
 are written during the run and recomputed identically from the written times."""
 
-import re
-import shutil
-from pathlib import Path
-
 import numpy as np
-from casebuilder import run_program
+from casebuilder import copy_tutorial, run_program, set_entry
 
 from josephine.io.functionobjectfiles import read_column_file
-
-TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "waveChannel"
-
-
-def set_entry(path: Path, key: str, value: str) -> None:
-    text, n = re.subn(rf"^{key}(\s+)[^;]*;", rf"{key}\g<1>{value};", path.read_text(), flags=re.M)
-    assert n == 1, key
-    path.write_text(text)
 
 
 def test_gauges_during_the_run_and_afterwards(tmp_path):
     case = tmp_path / "waveChannel"
-    shutil.copytree(
-        TUTORIAL, case, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*", "sweep")
-    )
+    copy_tutorial("waveChannel", case)
     set_entry(case / "system/particleDict", "resolution", "10")
     set_entry(case / "system/controlDict", "endTime", "0.6")
     set_entry(case / "system/controlDict", "writeInterval", "0.3")

@@ -8,33 +8,25 @@ experimental data nobody here produced (../shared/refdata/):
 The default tutorial (H/dx = 40) runs in CI; H/dx = 80 is marked slow (`pytest -m slow`).
 """
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
-from casebuilder import REFDATA, run_program, tank_walls, write_case
+from casebuilder import REFDATA, copy_tutorial, run_program, set_entry, tank_walls, write_case
 
 from josephine.analysis.dambreak import load_reference, nondimensional, score
 from josephine.io.fields import read_field
 from josephine.io.functionobjectfiles import read_column_file
 from josephine.io.timedirs import list_times
 
-TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "damBreak"
 H, RHO0, G = 0.6, 1000.0, 9.81
 PROBE_HEIGHTS = (0.16, 0.1152, 0.12)  # the tutorial's probes, in this order
 COMPARED = 1  # 0.192 H, the height of the paper's figure 3
 
 
 def run_tutorial(tmp_path: Path, resolution: int) -> dict:
-    case = tmp_path / "damBreak"
-    shutil.copytree(
-        TUTORIAL, case, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*")
-    )
-    particle_dict = case / "system" / "particleDict"
-    text = particle_dict.read_text()
-    assert "resolution      40;" in text
-    particle_dict.write_text(text.replace("resolution      40;", f"resolution      {resolution};"))
+    case = copy_tutorial("damBreak", tmp_path / "damBreak")
+    set_entry(case / "system" / "particleDict", "resolution", str(resolution))
     run_program("josephineParticles", case)
     log = run_program("josephineSolver", case).stdout
     t, p = read_column_file(case / "postProcessing" / "wallPressure" / "0" / "p")

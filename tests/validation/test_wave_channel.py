@@ -3,26 +3,14 @@ piston, its wavelength against linear dispersion (../shared/refdata/FORMULAS.md 
 its height against Biesel's transfer function (section 3.1) and the absorbing zone's
 reflection by the two-gauge method of Goda & Suzuki (section 4)."""
 
-import re
-import shutil
 from pathlib import Path
 
-from casebuilder import run_program
-
-TUTORIAL = Path(__file__).resolve().parents[2] / "tutorials" / "waveChannel"
-
-
-def set_entry(path: Path, key: str, value: str) -> None:
-    text, n = re.subn(rf"^{key}(\s+)[^;]*;", rf"{key}\g<1>{value};", path.read_text(), flags=re.M)
-    assert n == 1, key
-    path.write_text(text)
+from casebuilder import copy_tutorial, run_program, set_entry
 
 
 def run_channel(tmp_path: Path, *, frequency: float, resolution: int, end_time: float):
     case = tmp_path / "waveChannel"
-    shutil.copytree(
-        TUTORIAL, case, ignore=shutil.ignore_patterns("[0-9]*", "postProcessing", "log.*", "sweep")
-    )
+    copy_tutorial("waveChannel", case)
     set_entry(case / "system/particleDict", "frequency", f"{frequency:g}")
     set_entry(case / "system/particleDict", "resolution", str(resolution))
     set_entry(case / "system/controlDict", "endTime", f"{end_time:g}")
