@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -66,12 +67,16 @@ def tank_walls(length: float) -> dict:
     }
 
 
-def run_program(name: str, case: Path, *args: str) -> subprocess.CompletedProcess:
-    """Run one of the installed programs on a case, as a user would; raise on failure."""
+def run_program(
+    name: str, case: Path, *args: str, env: dict | None = None
+) -> subprocess.CompletedProcess:
+    """Run one of the installed programs on a case, as a user would; raise on failure.
+    `env` adds environment variables (e.g. NUMBA_NUM_THREADS)."""
     module = f"josephine.utilities.{name}"
     code = f"import sys; sys.argv[0] = {name!r}; import {module} as m; m.entry()"
     cmd = [sys.executable, "-c", code, "-case", str(case), *args]
-    result = subprocess.run(cmd, capture_output=True, text=True)
+    full_env = None if env is None else {**os.environ, **env}
+    result = subprocess.run(cmd, capture_output=True, text=True, env=full_env)
     if result.returncode != 0:
         raise AssertionError(f"{name} failed ({result.returncode}):\n{result.stderr[-3000:]}")
     return result

@@ -70,3 +70,16 @@ def test_probes_utility_matches_the_run(tmp_path):
         k = np.argmin(np.abs(t_run - t))
         assert abs(t_run[k] - t) < 1e-12
         np.testing.assert_array_equal(row, p_run[k])
+
+
+def test_result_does_not_depend_on_the_thread_count(tmp_path):
+    """Each particle sums its neighbours in a fixed order (gather form, no atomics), so one
+    and two threads give bitwise the same particles."""
+    fields = {}
+    for threads in ("1", "2"):
+        case = copy_damBreak(tmp_path / f"threads{threads}", end_time=0.04)
+        run_program("josephineParticles", case)
+        run_program("josephineSolver", case, env={"NUMBA_NUM_THREADS": threads})
+        fields[threads] = [read_field(case / "0.04" / f) for f in ("x", "U", "rho")]
+    for a, b in zip(fields["1"], fields["2"], strict=True):
+        assert np.array_equal(a, b)
