@@ -21,19 +21,11 @@ import josephine
 _RULE = "-" * 75
 
 
-def _threads() -> int:
-    try:
-        import numba
-    except ImportError:
-        return os.cpu_count() or 1
-    return int(numba.config.NUMBA_NUM_THREADS)
-
-
 def banner(program: str, case: str) -> str:
     """The header block a program prints first, framed like OpenFOAM's.
 
     Names the program, the josephine version, the case (absolute path), date, time, host,
-    process id, number of processes and of threads. Returned without trailing newline.
+    process id and number of processes (the solver logs the threads it uses). Returned without trailing newline.
     """
     now = _dt.datetime.now()
     box = [
@@ -52,7 +44,6 @@ def banner(program: str, case: str) -> str:
         ("PID", str(os.getpid())),
         ("Case", str(Path(case).resolve())),
         ("nProcs", "1"),
-        ("Threads", str(_threads())),
     ]
     lines += [f"{key:<7}: {value}" for key, value in info]
     lines += ["", "// " + " ".join("*" * 37) + " //"]

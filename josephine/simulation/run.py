@@ -73,6 +73,20 @@ def start_time(s: CaseSettings) -> tuple[float, Path]:
     )
 
 
+def use_threads(n: int, log) -> None:
+    """nThreads of sphSolution: 0 keeps NUMBA_NUM_THREADS (all cores by default); more than
+    that many is capped, with a note in the log."""
+    import numba
+
+    available = numba.config.NUMBA_NUM_THREADS
+    if n > available:
+        log(
+            f"nThreads {n} exceeds the {available} available (NUMBA_NUM_THREADS): using {available}"
+        )
+    numba.set_num_threads(min(n, available) if n > 0 else available)
+    log(f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all)")
+
+
 def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
     """Run the case from its start time to endTime."""
     settings = read_case(case)
@@ -84,6 +98,7 @@ class Solver:
         self.settings = settings
         self.log = log
         self.progress_stream = progress_stream
+        use_threads(settings.solution.n_threads, log)
         self.scene = Scene.from_settings(settings)
         c = settings.control
         self.t, folder = start_time(settings)

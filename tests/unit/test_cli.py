@@ -171,7 +171,7 @@ def test_banner(tmp_path):
     assert lines[0].startswith("/*-") and lines[0].endswith("*\\")
     assert "josephineSolver" in text and "0.1.0" in text
     assert f"Case   : {tmp_path.resolve()}" in lines
-    for key in ("Date   : ", "Time   : ", "Host   : ", "PID    : ", "nProcs : 1", "Threads: "):
+    for key in ("Date   : ", "Time   : ", "Host   : ", "PID    : ", "nProcs : 1"):
         assert any(line.startswith(key) for line in lines), key
     assert end_banner() == "End"
 
