@@ -25,7 +25,8 @@ def banner(program: str, case: str) -> str:
     """The header block a program prints first, framed like OpenFOAM's.
 
     Names the program, the josephine version, the case (absolute path), date, time, host,
-    process id and number of processes (the solver logs the threads it uses). Returned without trailing newline.
+    process id and number of processes (the solver logs the threads it uses). Returned
+    without trailing newline.
     """
     now = _dt.datetime.now()
     box = [
