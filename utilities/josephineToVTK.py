@@ -3,6 +3,8 @@ time and a .pvd collection (and .vtp.series) that ParaView opens as one time ser
 
 from __future__ import annotations
 
+import json
+
 from josephine.case.settings import read_physical
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import Progress, banner, end_banner
@@ -47,8 +49,6 @@ def main() -> int:
 
 def _collection(folder, name) -> list[tuple[float, str]]:
     """The entries of an existing .vtp.series whose files are still there."""
-    import json
-
     path = folder / f"{name}.vtp.series"
     if not path.is_file():
         return []

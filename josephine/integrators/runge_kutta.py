@@ -72,10 +72,6 @@ class RungeKutta:
         self._y_stage = np.empty(shape)
         self._weights = np.zeros(n_stages)
 
-    def resize(self, shape: tuple[int, ...]) -> None:
-        if self.stages.shape[1:] != shape:
-            self.__init__(self.name, shape)
-
     @property
     def first_stage(self) -> np.ndarray:
         return self.stages[0]
