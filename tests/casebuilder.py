@@ -17,7 +17,7 @@ TUTORIALS = Path(__file__).resolve().parents[1] / "tutorials"
 
 def copy_tutorial(name: str, dest: Path) -> Path:
     """A copy of tutorials/<name> without any run output."""
-    ignore = shutil.ignore_patterns("[0-9]*", "postProcessing", "VTK", "log.*", "sweep")
+    ignore = shutil.ignore_patterns("[0-9]*", "postProcessing", "VTK", "plots", "log.*", "sweep")
     shutil.copytree(TUTORIALS / name, dest, ignore=ignore)
     return dest
 

@@ -1,15 +1,23 @@
 """josephineParticles: fill the fluid regions of system/particleDict with particles on a
-lattice, in hydrostatic equilibrium, and write them as the case's 0/ time directory."""
+lattice, in hydrostatic equilibrium, and write them as the case's 0/ time directory.
+
+Regions must not overlap (their particles would be filled twice, on top of each other),
+must put no particle on or behind a wall (outside the domain: its ghost would fall on it) and
+must hold at least one particle; each is an error naming the region (and the wall).
+"""
 
 from __future__ import annotations
 
 import shutil
 
-from josephine.case.settings import read_particles, read_physical
+import numpy as np
+
+from josephine.case.settings import ParticleSettings, read_particles, read_physical
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import banner, end_banner
+from josephine.errors import JosephineError
 from josephine.io.particlefields import write_particles
-from josephine.particles.generate import generate_particles
+from josephine.particles.generate import generate_particles, inside_polygon, lattice_in_region
 from josephine.physics.eos import pressure_of, tait_eos
 
 
@@ -24,6 +32,7 @@ def main() -> int:
     print(banner("josephineParticles", str(case)))
     particles_settings = read_particles(case)
     physical = read_physical(case)
+    check_regions(particles_settings, case / "system" / "particleDict")
     particles = generate_particles(particles_settings.regions, particles_settings.dx, physical)
     for region in particles_settings.regions:
         print(f"Region {region.name}: {region.shape} {region.points}")
@@ -35,6 +44,57 @@ def main() -> int:
     print(f"Wrote {len(particles)} particles (dx = {particles_settings.dx:g} m) to {zero}/")
     print(end_banner())
     return 0
+
+
+def check_regions(s: ParticleSettings, path) -> None:
+    """Raise a JosephineError naming the region if one holds no particle, puts particles on or
+    behind a wall, or two regions overlap (particles of one lie inside the other)."""
+    from josephine.simulation.checks import wall_distances
+    from josephine.simulation.scene import static_walls
+
+    walls = static_walls([w.point for w in s.walls], [w.normal for w in s.walls])
+    lattices = [lattice_in_region(region, s.dx) for region in s.regions]
+    for region, xy in zip(s.regions, lattices, strict=True):
+        if not len(xy):
+            raise JosephineError(
+                f"region '{region.name}' holds no particle: it is smaller than one lattice "
+                f"cell (dx = {s.dx:g} m) in x or y",
+                file=str(path),
+                keyword=region.name,
+            )
+        if not len(s.walls):
+            continue
+        d = wall_distances(xy, walls)
+        bad = np.flatnonzero((d <= 0.0).any(axis=1))
+        if len(bad):
+            first = bad[0]
+            wall = s.walls[int(np.argmin(d[first]))].name
+            raise JosephineError(
+                f"region '{region.name}' puts {len(bad)} particle(s) on or behind wall "
+                f"'{wall}' (the first at ({xy[first, 0]:.6g}, {xy[first, 1]:.6g})), outside "
+                "the domain; keep each region on the fluid side of the walls (its particles "
+                "start dx/2 inside its edges)",
+                file=str(path),
+                keyword=region.name,
+            )
+    for a, region in enumerate(s.regions):
+        for b, xy in enumerate(lattices):
+            if a == b or not len(xy):
+                continue
+            pts = np.asarray(region.points)
+            if region.shape == "box":
+                inside = ((xy >= pts[0]) & (xy <= pts[1])).all(axis=1)
+            else:
+                inside = inside_polygon(xy, pts)
+            if inside.any():
+                other = s.regions[b].name
+                raise JosephineError(
+                    f"regions '{region.name}' and '{other}' overlap: {int(inside.sum())} "
+                    f"particle(s) of '{other}' lie inside '{region.name}' and would be filled "
+                    "twice; make the regions meet without overlapping",
+                    file=str(path),
+                    keyword=region.name,
+                )
 
 
 def entry() -> None:

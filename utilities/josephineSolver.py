@@ -1,5 +1,6 @@
 """josephineSolver: run the weakly compressible SPH solver (eq. 4 of the paper) on a case,
-from its start time (startFrom latestTime restarts) to endTime."""
+from its start time (startFrom latestTime restarts) to endTime; the particles of the start
+time are checked first (`josephine.simulation.checks.check_start`)."""
 
 from __future__ import annotations
 

@@ -1,27 +1,42 @@
 """josephineToVTK: the particles of written times as ParaView files under VTK/: one .vtp per
-time and a .pvd collection (and .vtp.series) that ParaView opens as one time series."""
+time and a .pvd collection (and .vtp.series) that ParaView opens as one time series; the
+walls and the immersed bodies' markers (with their forces) as collections of their own.
+
+``-fields '(U p)'`` limits the point data to the fields named (positions are always
+written); by default every field: U p rho m kind id.
+"""
 
 from __future__ import annotations
 
-import json
-
-from josephine.case.settings import read_physical
+from josephine.case.settings import read_case
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import Progress, banner, end_banner
 from josephine.errors import JosephineError
-from josephine.io.particlefields import read_particles
+from josephine.io.particlefields import read_body_forcing, read_particles
 from josephine.io.timedirs import list_times, select_times
-from josephine.io.vtk import write_collection, write_vtp
-from josephine.physics.eos import pressure_of, tait_eos
+from josephine.io.vtk import VTK_FIELDS, merge_collection, parse_field_list, write_vtp
+from josephine.physics.eos import pressure_of
+from josephine.simulation.functionobjects import write_scene_vtp
+from josephine.simulation.scene import Scene
 
 
 def main() -> int:
     args = ProgramArguments("josephineToVTK", "Write the written times as ParaView files in VTK/.")
     args.add_time_selection()
+    args.add_option(
+        "-fields",
+        metavar="LIST",
+        help=f"Fields to write, e.g. '(U p)'; of {' '.join(VTK_FIELDS)} (default: all)",
+    )
     opts = args.parse()
+    fields = None
+    if opts.fields is not None:
+        try:
+            fields = parse_field_list(opts.fields)
+        except ValueError as err:
+            raise JosephineError(f"-fields '{opts.fields}': {err}") from None
     print(banner("josephineToVTK", str(opts.case)))
-    physical = read_physical(opts.case)
-    eos = tait_eos(physical.rho0, physical.c0)
+    scene = Scene.from_settings(read_case(opts.case))
     times = select_times(
         list_times(opts.case), time=opts.time, latest=opts.latestTime, no_zero=opts.noZero
     )
@@ -34,26 +49,20 @@ def main() -> int:
     for k, (t, time_dir) in enumerate(times):
         particles = read_particles(time_dir)
         file_name = f"{name}_{time_dir.name}.vtp"
-        write_vtp(folder / file_name, particles, pressure_of(eos, particles.y), t)
+        write_vtp(folder / file_name, particles, pressure_of(scene.eos, particles.y), t, fields)
         written.append((t, file_name))
+        forcing = read_body_forcing(time_dir)
+        for body in scene.bodies:  # the initial time has no forcing yet: zero, as in the run
+            x = body.at(t)[0]
+            forcing.setdefault(body.name, (x, 0.0 * x))
+        write_scene_vtp(folder, name, time_dir.name, t, scene, particles, forcing)
         print(f"Time = {time_dir.name}: {len(particles)} particles -> VTK/{file_name}")
         progress.update(k + 1)
     progress.close()
-    existing = {f: t for t, f in _collection(folder, name)}
-    existing.update({f: t for t, f in written})
-    write_collection(folder, name, [(t, f) for f, t in existing.items()])
+    merge_collection(folder, name, written)
     print(f"ParaView: open VTK/{name}.pvd")
     print(end_banner())
     return 0
-
-
-def _collection(folder, name) -> list[tuple[float, str]]:
-    """The entries of an existing .vtp.series whose files are still there."""
-    path = folder / f"{name}.vtp.series"
-    if not path.is_file():
-        return []
-    files = json.loads(path.read_text()).get("files", [])
-    return [(float(e["time"]), e["name"]) for e in files if (folder / e["name"]).is_file()]
 
 
 def entry() -> None:

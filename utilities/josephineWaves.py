@@ -1,16 +1,16 @@
 """josephineWaves: wavelength, height and reflection of a wave-channel case from its
 waveGauges records, against linear and Stokes third-order dispersion and Biesel's piston
-transfer function (josephine.analysis.channel)."""
+transfer function (josephine.analysis.channel); with immersed bodies, the reflection is taken
+upstream of them, and the loads of a forces function object are set against the elevation
+at the gauge above the first body's centre (josephine.analysis.plate)."""
 
 from __future__ import annotations
 
-from josephine.analysis.channel import ChannelResult, analyse_channel
+from josephine.analysis.cases import channel_of_case, loads_of_case
+from josephine.analysis.channel import ChannelResult
 from josephine.case.settings import read_case
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.errors import JosephineError
-from josephine.io.functionobjectfiles import collect_series
-from josephine.simulation.functionobjects import function_objects_of_type
-from josephine.simulation.scene import Scene
 
 
 def main() -> int:
@@ -18,30 +18,13 @@ def main() -> int:
     args.add_option("-periods", metavar="N", help="analyse the last N wave periods", default="5")
     args.add_flag("-row", help="print the table row only (for sweeps)")
     opts = args.parse()
-    settings = read_case(opts.case)
-    piston = settings.particles.piston
-    if piston is None:
+    if not opts.periods.isdigit() or int(opts.periods) < 1:
         raise JosephineError(
-            "the case has no piston wall", file=str(opts.case / "system/particleDict")
+            f"option '-periods' expects a whole number of wave periods (1 or more), "
+            f"found '{opts.periods}'"
         )
-    gauge = function_objects_of_type(settings, "waveGauges")[0]
-    t, eta = collect_series(opts.case, gauge.name, "eta")
-    scene = Scene.from_settings(settings)
-    zone_start = scene.absorbing_zone.x_start if scene.absorbing_zone else max(gauge.x)
-    try:
-        result = analyse_channel(
-            t,
-            eta,
-            gauge.x,
-            frequency=piston.frequency,
-            amplitude=piston.amplitude,
-            depth=settings.particles.still_water_level,
-            zone_start=zone_start,
-            periods=int(opts.periods),
-            g=abs(settings.physical.gravity[1]),
-        )
-    except ValueError as err:
-        raise JosephineError(f"cannot analyse the gauges: {err}") from None
+    settings = read_case(opts.case)
+    result = channel_of_case(opts.case, settings, int(opts.periods))
     if opts.row:
         print(result.row())
         return 0
@@ -52,6 +35,9 @@ def main() -> int:
         f" reflection from gauges at x = {result.reflection_gauges[0]:g} and "
         f"{result.reflection_gauges[1]:g} m"
     )
+    if settings.particles.bodies:
+        name, x, loads = loads_of_case(opts.case, settings, int(opts.periods))
+        print(f"loads ({name}) against eta at x = {x:g} m: {loads.report()}")
     return 0
 
 

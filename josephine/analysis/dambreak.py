@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+# The height of Buchner's sensor P1 that the paper's figure 3 compares, over the column's H.
+P1_HEIGHT_OVER_H = 0.192
 ARRIVAL_LEVEL = 0.1
 PLATEAU = (2.8, 5.6)
 RMS_WINDOW = (2.3, 5.6)

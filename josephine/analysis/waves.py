@@ -76,12 +76,17 @@ def whole_periods(t: np.ndarray, frequency: float, t_start: float) -> np.ndarray
     return (t >= t[-1] - n * period - 1e-12) & (t <= t[-1] + 1e-12)
 
 
-def harmonic(t: np.ndarray, eta: np.ndarray, omega: float) -> complex:
-    """Z = A + iB of the best fit eta ~ mean + A cos wt + B sin wt (so that
-    eta = Re(Z e^{-i w t})); |Z| is the amplitude of that harmonic."""
+def fit_harmonic(t: np.ndarray, eta: np.ndarray, omega: float) -> tuple[float, complex]:
+    """The mean and Z = A + iB of the best fit eta ~ mean + A cos wt + B sin wt (so that
+    eta = mean + Re(Z e^{-i w t})); |Z| is the amplitude of that harmonic."""
     basis = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
     coef, *_ = np.linalg.lstsq(basis, eta, rcond=None)
-    return complex(coef[1], coef[2])
+    return float(coef[0]), complex(coef[1], coef[2])
+
+
+def harmonic(t: np.ndarray, eta: np.ndarray, omega: float) -> complex:
+    """Z of `fit_harmonic`: the complex amplitude of the harmonic of frequency omega."""
+    return fit_harmonic(t, eta, omega)[1]
 
 
 def goda_suzuki(z1: complex, z2: complex, k: float, spacing: float) -> tuple[float, float]:

@@ -551,7 +551,8 @@ class _Parser:
                 self.entry(lex, d, tok)
             elif kind == _EOF:
                 if opener is not None:
-                    raise lex.error(f"unclosed '{{' opened at line {opener.line}", tok)
+                    key = d._name.rsplit("/", 1)[-1]  # the sub-dictionary's keyword
+                    raise lex.error(f"unclosed '{{' opened at line {opener.line}", tok, key)
                 return
             elif kind == _PUNCT and tok.value == "}":
                 if opener is None:

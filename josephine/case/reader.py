@@ -39,9 +39,18 @@ class DictReader:
         self.d = d
         self.label = label
         self.used: set[str] = {"FoamFile"}
+        self.asked: set[str] = set()  # keywords looked for, present or not
 
     # -- errors -----------------------------------------------------------------------------
     def error(self, key: str | None, message: str) -> JosephineError:
+        """An error about keyword `key` (at its line), or about the dictionary (at its
+        opening) when `key` is None; then a keyword of the dictionary that looks like a
+        misspelling of one looked for and not found is named too (`endTme` for `endTime`),
+        and the error is placed at its line."""
+        if key is None and (misspelt := self._misspelling()) is not None:
+            found, meant = misspelt
+            message += f"; '{found}' is not a keyword here: did you mean '{meant}'?"
+            key = found
         if key is not None and key in self.d:
             loc = self.d.location(key)
         else:
@@ -50,8 +59,27 @@ class DictReader:
             f"{message} (in {self.label})", file=loc.file, line=loc.line, keyword=key
         )
 
+    def _misspelling(self) -> tuple[str, str] | None:
+        """(keyword present but never read, keyword looked for but absent) that are close:
+        the same but for case, or close by difflib's measure."""
+        absent = sorted(k for k in self.asked if k not in self.d)
+        if not absent:
+            return None
+        unread = [
+            k
+            for k in self.d
+            if k not in self.used and k != "FoamFile" and not self.d.is_macro_source(k)
+        ]
+        for meant in absent:
+            same_case = [k for k in unread if k.lower() == meant.lower()]
+            close = same_case or difflib.get_close_matches(meant, unread, n=1)
+            if close:
+                return close[0], meant
+        return None
+
     def _get(self, key: str, default):
         self.used.add(key)
+        self.asked.add(key)
         if key in self.d:
             return self.d[key]
         if default is REQUIRED:
@@ -60,6 +88,7 @@ class DictReader:
 
     # -- getters ----------------------------------------------------------------------------
     def has(self, key: str) -> bool:
+        self.asked.add(key)
         return key in self.d
 
     def scalar(self, key: str, default=REQUIRED, *, positive=False, non_negative=False, dims=None):

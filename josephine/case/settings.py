@@ -303,6 +303,79 @@ class RegionSettings:
 
 
 @dataclass(frozen=True)
+class BodySettings:
+    """An immersed body of particleDict's `bodies` (josephine.boundaries.immersed): no-slip by
+    direct forcing at markers along its surface, moving rigidly.
+
+    | keyword         | meaning                                                 | default   |
+    |-----------------|---------------------------------------------------------|-----------|
+    | type            | line (a thin plate: start, end), polygon (closed:       | required  |
+    |                 | points) or circle (centre, radius)                      |           |
+    | start, end      | a line's end points (m)                                 | required  |
+    | points          | ((x y) ...) a polygon's vertices (m)                    | required  |
+    | centre, radius  | a circle's (m)                                          | required  |
+    | markerSpacing   | distance between markers along the surface (m)          | dx        |
+    | transferRadius  | radius of the least-squares transfers, in dx            | 2         |
+    | velocity        | (u v) translation velocity (m/s)                        | (0 0)     |
+    | angularVelocity | rotation rate about `origin` (rad/s, counter-clockwise) | 0         |
+    | origin          | rotation centre and moment reference point (m)          | centroid  |
+    |                 |                                                         | of the markers |
+    """
+
+    name: str
+    shape: str
+    points: tuple[tuple[float, float], ...]  # line: (start, end); polygon: vertices
+    radius: float | None  # circle: points = (centre,)
+    marker_spacing: float
+    transfer_radius: float  # in dx
+    velocity: tuple[float, float]
+    angular_velocity: float
+    origin: tuple[float, float] | None
+
+
+def read_body(name: str, sub: DictReader, dx: float) -> BodySettings:
+    shape = sub.word("type", ("line", "polygon", "circle"))
+    radius = None
+    if shape == "line":
+        points = (_plane(sub.vector("start"), sub, "start"), _plane(sub.vector("end"), sub, "end"))
+        if points[0] == points[1]:
+            raise sub.error("end", f"body '{name}': the line's start and end coincide")
+    elif shape == "polygon":
+        points = tuple(_plane(p, sub, "points") for p in sub.vectors("points"))
+        if len(points) < 3:
+            raise sub.error("points", f"polygon body '{name}' needs at least 3 points")
+    else:
+        points = (_plane(sub.vector("centre"), sub, "centre"),)
+        radius = sub.scalar("radius", positive=True)
+    spacing = sub.scalar("markerSpacing", dx, positive=True)
+    if spacing < 0.5 * dx:
+        raise sub.error(
+            "markerSpacing",
+            f"markerSpacing {spacing:g} m is below dx/2 = {0.5 * dx:g} m: markers closer than "
+            "the particles make the forcing ill-posed",
+        )
+    transfer = sub.scalar("transferRadius", 2.0, positive=True)
+    if transfer < 1.5:
+        raise sub.error(
+            "transferRadius", "transferRadius (in dx) must be at least 1.5 for a linear fit"
+        )
+    origin = sub.vector("origin", None)
+    body = BodySettings(
+        name=name,
+        shape=shape,
+        points=points,
+        radius=radius,
+        marker_spacing=spacing,
+        transfer_radius=transfer,
+        velocity=_plane(sub.vector("velocity", (0.0, 0.0)), sub, "velocity"),
+        angular_velocity=sub.scalar("angularVelocity", 0.0),
+        origin=None if origin is None else _plane(origin, sub, "origin"),
+    )
+    sub.finish()
+    return body
+
+
+@dataclass(frozen=True)
 class ParticleSettings:
     """system/particleDict: what josephineParticles builds and the walls the solver mirrors.
 
@@ -316,12 +389,15 @@ class ParticleSettings:
     |         |   velocity (u v) [default (0 0)];                              |          |
     |         |   surfaceLevel h [default: the region's top]: hydrostatic      |          |
     |         |   pressure rho0 |g| (h - y) below it                           |          |
+    | absorbingZone | see AbsorbingZoneSettings                               | none     |
+    | bodies  | immersed bodies, `name { type line; ... }`: see BodySettings  | none     |
     """
 
     dx: float
     walls: tuple[WallSettings, ...]
     regions: tuple[RegionSettings, ...]
     absorbing_zone: AbsorbingZoneSettings | None = None
+    bodies: tuple[BodySettings, ...] = ()
 
     @property
     def still_water_level(self) -> float:
@@ -408,8 +484,13 @@ def read_particles(case: Path) -> ParticleSettings:
         z.finish()
     if sum(w.motion is not None for w in walls) > 1:
         raise r.error("walls", "only one wall can be a piston")
+    bodies = []
+    b = r.subdict("bodies", None)
+    if b is not None:
+        bodies = [read_body(name, sub, dx) for name, sub in b.subdicts()]
+        b.finish()
     r.finish()
-    return ParticleSettings(dx, tuple(walls), tuple(regions), zone)
+    return ParticleSettings(dx, tuple(walls), tuple(regions), zone, tuple(bodies))
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ class _Option:
     help: str
     metavar: str | None  # None for a flag
     default: Any = None
+    nargs: int = 1  # values an option takes (a list of strings when more than one)
 
     @property
     def dest(self) -> str:
@@ -83,18 +84,21 @@ def _print_error(prog: str, message: str, *, protect: str = "") -> None:
 class ProgramArguments:
     """The command-line options of one program, parsed the OpenFOAM way.
 
-    Every program has ``-case DIR`` (default ``.``, must be an existing directory) and
-    ``-help``. Options are matched exactly: an abbreviated, misspelt or unknown option is an
-    error (exit status 2) with a "did you mean" hint. `parse` returns an `argparse.Namespace`
-    whose attribute names are the option names without the dash (``-latestTime`` ->
-    ``latestTime``); ``case`` is a `Path`, option values are strings, flags are booleans.
+    Every program has ``-help`` and, unless made with ``case=False`` (a program that reads no
+    case), ``-case DIR`` (default ``.``, must be an existing directory). Options are matched
+    exactly: an abbreviated, misspelt or unknown option is an error (exit status 2) with a
+    "did you mean" hint. `parse` returns an `argparse.Namespace` whose attribute names are the
+    option names without the dash (``-latestTime`` -> ``latestTime``); ``case`` is a `Path`,
+    option values are strings (lists of strings for ``nargs`` > 1), flags are booleans.
     """
 
-    def __init__(self, prog: str, description: str):
+    def __init__(self, prog: str, description: str, *, case: bool = True):
         self.prog = prog
         self.description = description
         self._options: dict[str, _Option] = {}
-        self.add_option("-case", metavar="DIR", help="Case directory", default=".")
+        self._case = case
+        if case:
+            self.add_option("-case", metavar="DIR", help="Case directory", default=".")
 
     def _add(self, option: _Option) -> None:
         if not _NAME.match(option.name) or option.name in _HELP_NAMES:
@@ -103,9 +107,14 @@ class ProgramArguments:
             raise ValueError(f"option {option.name!r} is already defined")
         self._options[option.name] = option
 
-    def add_option(self, name: str, *, metavar: str, help: str, default: Any = None) -> None:
-        """Add an option that takes one value, e.g. ``add_option("-fields", metavar="LIST")``."""
-        self._add(_Option(name, help, metavar, default))
+    def add_option(
+        self, name: str, *, metavar: str, help: str, default: Any = None, nargs: int = 1
+    ) -> None:
+        """Add an option that takes one value, e.g. ``add_option("-fields", metavar="LIST")``,
+        or `nargs` values, parsed as a list of strings (``-size NX NY``)."""
+        if nargs < 1:
+            raise ValueError(f"option {name!r}: nargs must be at least 1, not {nargs}")
+        self._add(_Option(name, help, metavar, default, nargs))
 
     def add_flag(self, name: str, *, help: str) -> None:
         """Add an option without value, False unless given, e.g. ``add_flag("-parallel")``."""
@@ -143,6 +152,8 @@ class ProgramArguments:
             out += [textwrap.fill(self.description, width), ""]
         out.append("Options:")
         for synopsis, text, default in rows:
+            if isinstance(default, list | tuple):
+                default = " ".join(map(str, default))
             if default not in (None, False):
                 text = f"{text} (default: {default})"
             head = f"  {synopsis}".ljust(column)
@@ -198,10 +209,16 @@ class ProgramArguments:
                 values[option.dest] = True
                 i += 1
                 continue
-            if i + 1 == len(argv) or argv[i + 1] in self._options or argv[i + 1] in _HELP_NAMES:
-                self._usage_error(f"option '{token}' needs a value: {option.synopsis}")
-            values[option.dest] = argv[i + 1]
-            i += 2
+            given = argv[i + 1 : i + 1 + option.nargs]
+            if len(given) < option.nargs or any(
+                v in self._options or v in _HELP_NAMES for v in given
+            ):
+                what = "a value" if option.nargs == 1 else f"{option.nargs} values"
+                self._usage_error(f"option '{token}' needs {what}: {option.synopsis}")
+            values[option.dest] = given[0] if option.nargs == 1 else given
+            i += 1 + option.nargs
+        if not self._case:
+            return argparse.Namespace(**values)
         case = Path(values["case"])
         if not case.is_dir():
             problem = "does not exist" if not case.exists() else "is not a directory"

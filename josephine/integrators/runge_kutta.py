@@ -69,7 +69,7 @@ class RungeKutta:
         self.tableau = TABLEAUX[name]
         n_stages = len(self.tableau.b)
         self.stages = np.empty((n_stages, *shape))
-        self._y_stage = np.empty(shape)
+        self.y_stage = np.empty(shape)  # the state of the last stage evaluated
         self._weights = np.zeros(n_stages)
 
     @property
@@ -88,7 +88,7 @@ class RungeKutta:
         w = self._weights
         for s in range(1, len(tab.b)):
             w[:s] = np.asarray(tab.a[s]) * dt
-            _combine(self._y_stage, y, self.stages, w, s)
-            f(self._y_stage, t + tab.c[s] * dt, self.stages[s])
+            _combine(self.y_stage, y, self.stages, w, s)
+            f(self.y_stage, t + tab.c[s] * dt, self.stages[s])
         w[:] = np.asarray(tab.b) * dt
         _combine(y, y, self.stages, w, len(tab.b))

@@ -10,6 +10,10 @@
 | id   | labelField  | persistent particle number               | yes       |
 | p    | scalarField | pressure (Pa) from the equation of state | no        |
 
+Immersed bodies (josephine.boundaries.immersed) add, per body, `bodies/<name>/x` (marker
+positions) and `bodies/<name>/F` (force of the fluid on the body at each marker over the last
+step, N per metre of depth): what josephineForces sums, and what a restart resumes from.
+
 Vectors are written with three components (z = 0), as OpenFOAM writes them. All files of a
 time are written before its `uniform/time` (see `josephine.io.timedirs`), so a time directory
 that `list_times` returns is complete.
@@ -42,8 +46,10 @@ def write_particles(
     time: float,
     index: int,
     delta_t: float,
+    bodies: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> None:
-    """Write all particle fields of one time, then its uniform/time."""
+    """Write all particle fields of one time and the bodies' marker forcing (name -> marker
+    positions, forces), then its uniform/time."""
     location = time_dir.name
     y = particles.y
     fields = {
@@ -57,6 +63,10 @@ def write_particles(
     }
     for name, values in fields.items():
         write_field(time_dir / name, values, object_name=name, location=location, binary=binary)
+    for body, (x, force) in (bodies or {}).items():
+        for name, values in (("x", x), ("F", force)):
+            path = time_dir / "bodies" / body / name
+            write_field(path, values, object_name=name, location=location, binary=binary)
     write_time_state(time_dir, value=time, index=index, delta_t=delta_t)
 
 
@@ -75,6 +85,12 @@ def read_particles(time_dir: Path) -> Particles:
         )
     data = {name: read_field(time_dir / name) for name in READ_FIELDS}
     n = len(data["x"])
+    if n == 0:
+        raise JosephineError(
+            f"'{time_dir}' holds no particle (its fields are empty): are the fluid regions "
+            "of system/particleDict smaller than dx?",
+            file=str(time_dir / "x"),
+        )
     for name, values in data.items():
         expected_shape = (n, 3) if name in ("x", "U") else (n,)
         if values.shape != expected_shape:
@@ -102,3 +118,21 @@ def read_particles(time_dir: Path) -> Particles:
     y[:, VELOCITY] = data["U"][:, :2]
     y[:, RHO] = data["rho"]
     return Particles(y=y, m=data["m"], kind=data["kind"], id=data["id"])
+
+
+def read_body_forcing(time_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The bodies' marker positions and forces of a time directory (name -> (x, F), (M, 2)
+    each); empty where the time has none (the initial time, or a case without bodies)."""
+    out = {}
+    folder = time_dir / "bodies"
+    if not folder.is_dir():
+        return out
+    for body in sorted(p for p in folder.iterdir() if p.is_dir()):
+        x, force = (read_field(body / name) for name in ("x", "F"))
+        if x.shape != force.shape:
+            raise JosephineError(
+                f"body '{body.name}': {len(force)} forces for {len(x)} markers",
+                file=str(body / "F"),
+            )
+        out[body.name] = (x[:, :2], force[:, :2])
+    return out

@@ -61,6 +61,63 @@ def kernel_value(kernel, r2):
 
 
 @njit(inline="always", cache=True)
+def exp_minus(s):
+    """exp(-s) for 0 <= s <= 9 (inside the cut-off) without a library call, so that the pair
+    loop vectorises: (exp(-s/16))^16 with exp(-s/16) by its Taylor polynomial of degree 13
+    (remainder below 4e-15 on [0, 9/16]; relative error of the result below 1e-13)."""
+    t = -s * 0.0625
+    p = 1.0 + t * (
+        1.0
+        + t
+        * (
+            1.0 / 2.0
+            + t
+            * (
+                1.0 / 6.0
+                + t
+                * (
+                    1.0 / 24.0
+                    + t
+                    * (
+                        1.0 / 120.0
+                        + t
+                        * (
+                            1.0 / 720.0
+                            + t
+                            * (
+                                1.0 / 5040.0
+                                + t
+                                * (
+                                    1.0 / 40320.0
+                                    + t
+                                    * (
+                                        1.0 / 362880.0
+                                        + t
+                                        * (
+                                            1.0 / 3628800.0
+                                            + t
+                                            * (
+                                                1.0 / 39916800.0
+                                                + t * (1.0 / 479001600.0 + t * (1.0 / 6227020800.0))
+                                            )
+                                        )
+                                    )
+                                )
+                            )
+                        )
+                    )
+                )
+            )
+        )
+    )
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+@njit(inline="always", cache=True)
 def dw_dr_over_r(kernel, r2):
-    """eta'(r) / r, negative: grad_w_ij = dw_dr_over_r(r_ij^2) * x_ij (eq. 3)."""
-    return -2.0 * kernel.inv_eps2 * math.exp(-r2 * kernel.inv_eps2) * kernel.inv_norm
+    """eta'(r) / r, negative: grad_w_ij = dw_dr_over_r(r_ij^2) * x_ij (eq. 3), for
+    r2 < cutoff2."""
+    return -2.0 * kernel.inv_eps2 * exp_minus(r2 * kernel.inv_eps2) * kernel.inv_norm

@@ -48,16 +48,21 @@ class Neighbourhood(NamedTuple):
 def _bounds(y, ghosts):
     xmin = ymin = np.inf
     xmax = ymax = -np.inf
+    total = 0.0  # NaN if any coordinate is (min and max would pass NaN over)
     for i in range(y.shape[0]):
+        total += y[i, X] + y[i, Y]
         xmin = min(xmin, y[i, X])
         xmax = max(xmax, y[i, X])
         ymin = min(ymin, y[i, Y])
         ymax = max(ymax, y[i, Y])
     for g in range(ghosts.x.shape[0]):
+        total += ghosts.x[g, 0] + ghosts.x[g, 1]
         xmin = min(xmin, ghosts.x[g, 0])
         xmax = max(xmax, ghosts.x[g, 0])
         ymin = min(ymin, ghosts.x[g, 1])
         ymax = max(ymax, ghosts.x[g, 1])
+    if not np.isfinite(total):
+        return np.nan, np.nan, np.nan, np.nan
     return xmin, xmax, ymin, ymax
 
 
@@ -146,3 +151,37 @@ def row_range(nb, cx, row):
     gx0 = max(cx - 1, 0)
     gx1 = min(cx + 1, nb.ncx - 1)
     return nb.cell_start[row * nb.ncx + gx0], nb.cell_start[row * nb.ncx + gx1 + 1]
+
+
+@njit(cache=True)
+def max_candidates(nb):
+    """The most rows any particle's 3 x 3 block of cells holds: the size of the buffer that
+    `neighbours_of` fills."""
+    most = 1
+    for cy in range(nb.ncy):
+        for cx in range(nb.ncx):
+            total = 0
+            for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
+                start, end = row_range(nb, cx, row)
+                total += end - start
+            most = max(most, total)
+    return most
+
+
+@njit(inline="always", cache=True)
+def neighbours_of(nb, k, cut2, near):
+    """Fill near[:m] with the rows j != k within sqrt(cut2) of row k and return m. Branch
+    free, so that the distance test vectorises and the pair loop over near[:m] that follows
+    does the arithmetic of real neighbours only (2.9 candidates per neighbour otherwise)."""
+    work = nb.work
+    xk, yk = work[k, WX], work[k, WY]
+    m = 0
+    cx, cy = cell_of(nb, xk, yk)
+    for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
+        start, end = row_range(nb, cx, row)
+        for j in range(start, end):
+            dx = xk - work[j, WX]
+            dy = yk - work[j, WY]
+            near[m] = j
+            m += (dx * dx + dy * dy < cut2) & (j != k)
+    return m

@@ -12,6 +12,7 @@ with V_j = m_j / rho_j, x_ij = x_i - x_j, u_ij = u_i - u_j and grad_w_ij the ker
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from josephine.kernels.gaussian import dw_dr_over_r
@@ -24,11 +25,14 @@ from josephine.neighbours.celllist import (
     WVOL,
     WX,
     WY,
-    cell_of,
-    row_range,
+    max_candidates,
+    neighbours_of,
 )
 from josephine.particles.state import RHO, U, V, X, Y
 from josephine.physics.terms import density_flux_pair, viscous_pair
+
+# Rows of the work array a thread takes at a time (one neighbour buffer for each block).
+BLOCK = 64
 
 
 @njit(parallel=True, fastmath=True, cache=True)
@@ -39,37 +43,38 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
     nb: the `Neighbourhood`; kernel: a `GaussianKernel`; gravity: (gx, gy) in m/s^2;
     viscosity, density_flux: records of `josephine.physics.terms` or None. (The records are
     arguments of their own, not fields of one record: numba's parallel loops accept a record
-    only when it is an argument of the function.)
+    only when it is an argument of the function.) Threads take BLOCK rows at a time, each
+    with its own neighbour buffer; every particle's sum runs in the same order whatever the
+    thread count.
     """
     work = nb.work
     g_x, g_y = gravity
     cut2 = kernel.cutoff2
     n = work.shape[0]
+    width = max_candidates(nb)
     pairs = 0
-    for k in prange(n):
-        i = nb.order[k]
-        if i >= nb.n_fluid:
-            continue
-        xi, yi = work[k, WX], work[k, WY]
-        ui, vi = work[k, WU], work[k, WV]
-        rho_i, p_i, c_i = work[k, WRHO], work[k, WP], work[k, WC]
-        ax = 0.0
-        ay = 0.0
-        visc_x = 0.0
-        visc_y = 0.0
-        div = 0.0
-        flux = 0.0
-        count = 0
-        cx, cy = cell_of(nb, xi, yi)
-        for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
-            start, end = row_range(nb, cx, row)
-            for j in range(start, end):
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        near = np.empty(width, np.int64)
+        first = np.int64(b) * BLOCK
+        for k in range(first, min(first + BLOCK, n)):
+            i = nb.order[k]
+            if i >= nb.n_fluid:
+                continue
+            m = neighbours_of(nb, k, cut2, near)
+            xi, yi = work[k, WX], work[k, WY]
+            ui, vi = work[k, WU], work[k, WV]
+            rho_i, p_i, c_i = work[k, WRHO], work[k, WP], work[k, WC]
+            ax = 0.0
+            ay = 0.0
+            visc_x = 0.0
+            visc_y = 0.0
+            div = 0.0
+            flux = 0.0
+            for q in range(m):
+                j = near[q]
                 dx_ij = xi - work[j, WX]
                 dy_ij = yi - work[j, WY]
                 r2 = dx_ij * dx_ij + dy_ij * dy_ij
-                if r2 >= cut2 or j == k:
-                    continue
-                count += 1
                 f = dw_dr_over_r(kernel, r2)
                 gwx = f * dx_ij
                 gwy = f * dy_ij
@@ -99,10 +104,10 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
                 )
                 visc_x += vx
                 visc_y += vy
-        pairs += count
-        dydt[i, X] = ui
-        dydt[i, Y] = vi
-        dydt[i, U] = ax / rho_i + visc_x + g_x
-        dydt[i, V] = ay / rho_i + visc_y + g_y
-        dydt[i, RHO] = rho_i * (div + flux)
+            pairs += m
+            dydt[i, X] = ui
+            dydt[i, Y] = vi
+            dydt[i, U] = ax / rho_i + visc_x + g_x
+            dydt[i, V] = ay / rho_i + visc_y + g_y
+            dydt[i, RHO] = rho_i * (div + flux)
     return pairs

@@ -2,7 +2,8 @@
 runs, and what the post-processing programs do over written times with the same code.
 
 Each type reads its own keywords (a Usage table in its docstring), executes on its own
-schedule and writes under postProcessing/<name>/<startTime>/.
+schedule (`execute(t, nb, scene, particles)` with the state at time t and its neighbourhood)
+and writes under postProcessing/<name>/<startTime>/ (the vtk type: under VTK/).
 """
 
 from __future__ import annotations
@@ -11,11 +12,22 @@ from pathlib import Path
 
 import numpy as np
 
+from josephine.boundaries.immersed import body_loads
 from josephine.case.reader import DictReader
-from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings
+from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings, read_control
 from josephine.errors import JosephineError
 from josephine.io.functionobjectfiles import ColumnFile, probe_header
+from josephine.io.timedirs import parse_time_name, time_name
+from josephine.io.vtk import (
+    VTK_FIELDS,
+    merge_collection,
+    read_collection,
+    wall_segments,
+    write_scene,
+    write_vtp,
+)
 from josephine.neighbours.celllist import WP, WRHO, WU, WV, WY, Neighbourhood
+from josephine.physics.eos import pressure_of
 from josephine.physics.interpolation import DRY_THRESHOLD, interpolate
 from josephine.simulation.scene import Scene
 from josephine.simulation.schedule import Schedule
@@ -66,7 +78,7 @@ class Probes:
             f: ColumnFile(case, self.name, start_time_name, f, header, columns) for f in self.fields
         }
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene) -> None:
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
         values = np.empty((len(self.points), len(self.columns)))
         interpolate(nb, scene.kernel, self.points, self.columns, values)
         q = 0
@@ -139,7 +151,7 @@ class WaveGauges:
                 eta[g] = heights[k] - self.level
         return eta
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene) -> None:
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
         self.file.append(t, list(self.elevations(nb, scene)))
 
     def close(self) -> None:
@@ -147,7 +159,80 @@ class WaveGauges:
             self.file.close()
 
 
-FUNCTION_OBJECT_TYPES = {"probes": Probes, "waveGauges": WaveGauges}
+class Forces:
+    """Force and moment of the fluid on immersed bodies (josephine.boundaries.immersed): the
+    sum of the immersed-boundary forcing over their markers, written as OpenFOAM's forces
+    writes them: postProcessing/<name>/<startTime>/force.dat and moment.dat (N and N m per
+    metre of depth; z components zero in 2D). Lift is Fy, drag Fx.
+
+    | keyword      | meaning                                            | default        |
+    |--------------|----------------------------------------------------|----------------|
+    | type         | forces                                             | required       |
+    | bodies       | (name ...) bodies of particleDict summed together  | all bodies     |
+    | CofR         | (x y z) centre of rotation for the moment (m)      | the first body's origin |
+    | writeControl | timeStep, runTime or adjustableRunTime             | timeStep       |
+    | writeInterval| steps or seconds between samples                   | 1              |
+    """
+
+    def __init__(self, fo: FunctionObjectSettings, particles):
+        r = fo.reader
+        self.name = fo.name
+        known = [b.name for b in particles.bodies]
+        if not known:
+            raise r.error("type", "forces need an immersed body: particleDict has no 'bodies'")
+        self.bodies = r.words("bodies", known)
+        for b in self.bodies:
+            if b not in known:
+                raise r.error(
+                    "bodies", f"no body '{b}' in particleDict; bodies: {', '.join(known)}"
+                )
+        cofr = r.vector("CofR", None)
+        if cofr is not None and len(cofr) == 3 and cofr[2] != 0.0:
+            raise r.error("CofR", "CofR must have z = 0 in 2D runs")
+        self.centre = None if cofr is None else np.array(cofr[:2])
+        self.schedule = read_schedule(r)
+        r.finish()
+        self.files: dict[str, ColumnFile] = {}
+
+    def open(self, case: Path, start_time_name: str) -> None:
+        """Start the output files of a run that begins at `start_time_name`."""
+        bodies = " ".join(self.bodies)
+        self.files = {
+            name: ColumnFile(
+                case,
+                self.name,
+                start_time_name,
+                f"{name}.dat",
+                [f"{title} of the fluid on ({bodies}), per metre of depth"],
+                ["total_x", "total_y", "total_z"],
+            )
+            for name, title in (("force", "Force (N)"), ("moment", "Moment (N m)"))
+        }
+
+    def record(self, t: float, forcing: dict[str, tuple[np.ndarray, np.ndarray]], origin):
+        """Append the loads at time t from each body's (marker positions, marker forces);
+        the moment is about CofR, or `origin` (the first body's origin at t) without one."""
+        centre = self.centre if self.centre is not None else origin
+        force = np.zeros(2)
+        moment = 0.0
+        for b in self.bodies:
+            f, m = body_loads(*forcing[b], centre)
+            force += f
+            moment += m
+        self.files["force"].append(t, [force[0], force[1], 0.0])
+        self.files["moment"].append(t, [0.0, 0.0, moment])
+
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
+        bodies = {b.name: b for b in scene.bodies}
+        forcing = {name: (bodies[name].at(t)[0], bodies[name].force) for name in self.bodies}
+        self.record(t, forcing, bodies[self.bodies[0]].at(t)[2])
+
+    def close(self) -> None:
+        for f in self.files.values():
+            f.close()
+
+
+FUNCTION_OBJECT_TYPES = {"probes": Probes, "waveGauges": WaveGauges, "forces": Forces}
 
 
 def make_function_objects(functions: list[FunctionObjectSettings], particles) -> list:
@@ -181,3 +266,71 @@ def function_objects_of_type(settings, *type_names: str) -> list:
             file=str(settings.root / "system/controlDict"),
         )
     return found
+
+
+class VTKOutput:
+    """The particles as ParaView files while the run goes: VTK/<case>_<time>.vtp at this
+    function object's own interval, and VTK/<case>.pvd and <case>.vtp.series rewritten after
+    each file, so that ParaView opens (and reloads) a run that is still going. The files are
+    josephineToVTK's (`josephine.io.vtk`, written atomically), in the same collection.
+
+    | keyword       | meaning                                              | default  |
+    |---------------|------------------------------------------------------|----------|
+    | type          | vtk                                                  | required |
+    | fields        | any of (U p rho m kind id); positions always written | all      |
+    | writeControl  | timeStep, runTime or adjustableRunTime               | timeStep |
+    | writeInterval | steps or seconds between files                       | 1        |
+
+    A run that starts at t0 drops the collection's entries from t0 on (a restart writes them
+    anew) and keeps the earlier ones. The walls and the immersed bodies' markers go to their
+    own collections beside it (`write_scene_vtp`).
+    """
+
+    def __init__(self, fo: FunctionObjectSettings, particles):
+        r = fo.reader
+        self.name = fo.name
+        self.fields = r.words("fields", list(VTK_FIELDS))
+        for f in self.fields:
+            if f not in VTK_FIELDS:
+                raise r.error("fields", f"vtk writes {' '.join(VTK_FIELDS)}, not '{f}'")
+        self.schedule = read_schedule(r)
+        r.finish()
+        self.folder: Path | None = None
+
+    def open(self, case: Path, start_time_name: str) -> None:
+        """Start a run that begins at `start_time_name`: the collection keeps what is before."""
+        case = Path(case)
+        self.folder = case / "VTK"
+        self.case_name = case.resolve().name
+        self.precision = read_control(case).time_precision
+        if read_collection(self.folder, self.case_name):
+            merge_collection(
+                self.folder, self.case_name, [], drop_from=parse_time_name(start_time_name)
+            )
+
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
+        name = time_name(t, self.precision)
+        file_name = f"{self.case_name}_{name}.vtp"
+        write_vtp(
+            self.folder / file_name, particles, pressure_of(scene.eos, particles.y), t, self.fields
+        )
+        merge_collection(self.folder, self.case_name, [(t, file_name)])
+        forcing = {b.name: (b.at(t)[0], b.force) for b in scene.bodies}
+        write_scene_vtp(self.folder, self.case_name, name, t, scene, particles, forcing)
+
+    def close(self) -> None:
+        pass
+
+
+def write_scene_vtp(folder, case_name, name, t, scene: Scene, particles, forcing) -> None:
+    """The walls at time t (across the particles' extent, 2 dx beyond) and the bodies'
+    markers with their forces (name -> (x, F)) as ParaView data sets (josephine.io.vtk)."""
+    xy = particles.y[:, :2]
+    margin = 2.0 * scene.dx
+    lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
+    walls = scene.walls_at(t)
+    segments = wall_segments(walls.point, walls.normal, lo, hi)
+    write_scene(folder, case_name, name, t, segments, forcing)
+
+
+FUNCTION_OBJECT_TYPES["vtk"] = VTKOutput

@@ -2,8 +2,8 @@
 
     read the case -> start time (startTime or latestTime) -> particles of that time ->
     per step: right-hand side at t (its neighbourhood also serves the function objects),
-    time step from the limits, Runge-Kutta step, particles re-sorted by cell, checks,
-    written times and log.
+    time step from the limits, Runge-Kutta step, immersed-boundary forcing, checks,
+    particles re-sorted by cell, written times and log.
 
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
 writing the last good state as a time directory.
@@ -19,16 +19,24 @@ from pathlib import Path
 import numpy as np
 
 from josephine.boundaries.ghosts import reflect_at_walls
+from josephine.boundaries.immersed import enforce_no_slip
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
-from josephine.io.particlefields import read_particles, write_particles
+from josephine.io.particlefields import read_body_forcing, read_particles, write_particles
 from josephine.io.timedirs import list_times, read_time_state, time_name
+from josephine.io.vtk import write_vtp
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
-from josephine.simulation.checks import check_state
+from josephine.simulation.checks import (
+    check_start,
+    check_state,
+    name_offending,
+    neighbour_search_fails,
+    offending_particles,
+)
 from josephine.simulation.functionobjects import make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
 from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
@@ -106,6 +114,16 @@ class Solver:
         if exact_t is not None:
             self.t = exact_t
         self.particles: Particles = read_particles(folder)
+        problem = check_start(
+            self.particles.y, self.scene.walls_at(self.t), self.scene.wall_names, self.particles.id
+        )
+        if problem is not None:
+            raise JosephineError(
+                f"the particles of time '{folder.name}' cannot start a run: {problem}. Check the "
+                "fluid regions of system/particleDict and rerun josephineParticles",
+                file=str(folder / "x"),
+            )
+        self.resume_body_forcing(folder)
         self.limits = TimeStepLimits(
             eps=self.scene.kernel.eps,
             c0=self.scene.eos.c0,
@@ -126,6 +144,14 @@ class Solver:
         self.dt = c.delta_t if last_dt is None or last_dt <= 0.0 else last_dt
         self.written: list[str] = []
         self.reflections = 0
+
+    def resume_body_forcing(self, folder: Path) -> None:
+        """The bodies' forcing of the step that ended at the start time (for the forces
+        function objects' first sample), as the uninterrupted run had it."""
+        written = read_body_forcing(folder)
+        for body in self.scene.bodies:
+            if body.name in written and written[body.name][1].shape == body.force.shape:
+                body.force = written[body.name][1].copy()
 
     # ----------------------------------------------------------------------------------------
     def derivative(self, y, t, dydt):
@@ -170,13 +196,14 @@ class Solver:
             time=self.t,
             index=self.step_index,
             delta_t=self.dt,
+            bodies={b.name: (b.at(self.t)[0], b.force) for b in self.scene.bodies},
         )
         self.written.append(name)
 
     def run_function_objects(self, nb) -> None:
         for fo in self.function_objects:
             if fo.schedule.due(self.t, self.step_index):
-                fo.execute(self.t, nb, self.scene)
+                fo.execute(self.t, nb, self.scene, self.particles)
 
     # ----------------------------------------------------------------------------------------
     def run(self) -> RunSummary:
@@ -210,6 +237,8 @@ class Solver:
                 self.t += self.dt
                 self.step_index += 1
                 steps += 1
+                for body in self.scene.bodies:
+                    enforce_no_slip(body, self.particles.y, self.particles.m, self.t, self.dt)
                 problem = check_state(self.particles.y, self.scene)
                 if problem is None:
                     problem = self.keep_inside_walls()
@@ -264,19 +293,57 @@ class Solver:
         self.particles.reorder(order[order < len(self.particles)])
 
     def unstable(self, last_good: np.ndarray, t_good: float, problem: str) -> UnstableRun:
-        """Write the last good state (time t_good) and return the diagnosis to raise."""
-        t_failed = self.t + self.dt if self.t == t_good else self.t
-        self.particles.y = last_good
+        """The diagnosis to raise when the step from t_good failed (`problem`), after writing
+        the last good state as a time directory (unless that time is already written) and as
+        VTK/blowup_<time>.vtp, and the particles the diagnosis is about, in that same state,
+        as VTK/blowup_<time>_offending.vtp."""
+        dt = self.dt
+        good, good_index = last_good, self.step_index
+        if self.t != t_good:  # a check failed on the state the step reached
+            failed, t_failed, good_index = self.particles.y, self.t, self.step_index - 1
+        elif neighbour_search_fails(self.scene, self.particles.y, self.particles.m, self.t):
+            # on the state at t itself, the start or what the previous step reached (and the
+            # checks passed): the last good state as far as they go
+            good = failed = self.particles.y.copy()
+            t_failed = self.t
+        else:  # on a stage of the step from t_good (the stage state the integrator holds)
+            failed, t_failed = self.integrator.y_stage, self.t + dt
+        walls = self.scene.walls_at(t_failed)
+        bad = offending_particles(
+            problem, failed, self.scene, walls, WALL_PENETRATION * self.scene.dx
+        )
+        self.particles.y = good
         self.t = t_good
+        precision = self.settings.control.time_precision
+        name = time_name(t_good, precision)
         try:
-            self.write()
-            kept = f"the last good state (t = {self.t:.6g} s) is written to '{self.written[-1]}/'"
+            if read_time_state(self.settings.root / name)[:2] != (t_good, good_index):
+                self.write()
+            kept = f"The last good state (t = {t_good:.6g} s) is in '{name}/'"
         except OSError as err:  # pragma: no cover - disk full, permissions
-            kept = f"the last good state could not be written: {err}"
+            kept = f"The last good state could not be written: {err}"
+        ids = self.particles.id[bad]
+        try:
+            vtk = self.settings.root / "VTK"
+            p = pressure_of(self.scene.eos, good)
+            write_vtp(vtk / f"blowup_{name}.vtp", self.particles, p, t_good)
+            kept += f" and 'VTK/blowup_{name}.vtp'"
+            if len(bad):
+                offending = Particles(
+                    good[bad], self.particles.m[bad], self.particles.kind[bad], ids
+                )
+                write_vtp(vtk / f"blowup_{name}_offending.vtp", offending, p[bad], t_good)
+                kept += f", the offending particles in 'VTK/blowup_{name}_offending.vtp'"
+        except (OSError, ImportError) as err:  # pragma: no cover - disk full, no vtk
+            kept += f" (the VTK files could not be written: {err})"
+        which = name_offending(ids, good[bad, :2], t_good)
+        when = f"in the step from t = {t_good:.6g} s to {t_failed:.6g} s"
+        if t_failed == t_good:
+            when = f"at t = {t_good:.6g} s (the cell list failed on that state)"
         return UnstableRun(
-            f"the run became unstable in the step to t = {t_failed:.6g} s (from {t_good:.6g} s, "
-            f"deltaT = {self.dt:.3g} s): {problem}. {kept}. Usual causes: a time step above "
-            "the stability limit (lower maxCo), a speed of sound c0 below ten times the "
-            "largest velocity, particles placed on or through a wall, or overlapping regions.",
+            f"the run became unstable {when} (deltaT = {dt:.3g} s): {problem}. {which} {kept}. "
+            "Usual causes: a time step above the stability limit (lower maxCo), a speed of "
+            "sound c0 below ten times the largest velocity, particles placed on or through a "
+            "wall, or overlapping regions.",
             file=str(self.settings.root),
         )

@@ -15,6 +15,7 @@ import numpy as np
 from josephine.analysis.waves import linear_wavenumber, madsen_second_amplitude
 from josephine.boundaries.absorber import AbsorbingZone, absorb
 from josephine.boundaries.ghosts import Walls, make_ghosts
+from josephine.boundaries.immersed import ImmersedBody, make_body
 from josephine.boundaries.piston import PistonMotion
 from josephine.case.settings import CaseSettings, PistonSettings
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
@@ -46,6 +47,7 @@ class Scene:
     wall_names: tuple[str, ...]
     piston: tuple[int, PistonMotion] | None = None  # the moving wall and its motion
     absorbing_zone: AbsorbingZone | None = None
+    bodies: tuple[ImmersedBody, ...] = ()  # their markers' forcing changes every step
 
     @classmethod
     def from_settings(cls, s: CaseSettings) -> Scene:
@@ -79,7 +81,10 @@ class Scene:
             length = z.length or 2.0 * math.pi / linear_wavenumber(omega, depth, g)
             tau = z.relaxation_time or 1.0 / omega
             zone = AbsorbingZone(z.end - length, length, z.strength, tau)
-        return cls(dx, kernel, eos, phys.gravity, viscosity, flux, walls, names, piston, zone)
+        bodies = tuple(make_body(b, dx) for b in s.particles.bodies)
+        return cls(
+            dx, kernel, eos, phys.gravity, viscosity, flux, walls, names, piston, zone, bodies
+        )
 
     @property
     def nu(self) -> float:

@@ -97,6 +97,35 @@ def test_invalid_option_definitions():
         args.add_flag("-case", help="again")
     with pytest.raises(ValueError):
         args.add_flag("--double", help="")
+    with pytest.raises(ValueError):
+        args.add_option("-none", metavar="X", help="", nargs=0)
+
+
+def size_args() -> ProgramArguments:
+    args = ProgramArguments("josephineBench", "", case=False)
+    args.add_option("-size", metavar="NX NY", help="lattice", default=["4", "2"], nargs=2)
+    args.add_flag("-noC", help="")
+    return args
+
+
+def test_option_with_two_values_and_no_case(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert size_args().parse([]).size == ["4", "2"]
+    ns = size_args().parse(["-size", "10", "5", "-noC"])
+    assert ns.size == ["10", "5"] and ns.noC is True
+    assert not hasattr(ns, "case")
+
+
+@pytest.mark.parametrize("argv", [["-size", "10"], ["-size", "10", "-noC"], ["-case", "."]])
+def test_option_with_two_values_refuses_fewer(argv, capsys):
+    with pytest.raises(SystemExit) as info:
+        size_args().parse(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    if argv[0] == "-size":
+        assert "option '-size' needs 2 values: -size NX NY" in err
+    else:
+        assert "unknown option '-case'" in err
 
 
 def run_main(main, capsys) -> tuple[int, str]:

@@ -5,7 +5,7 @@ defaults. Every class of bad input must raise a JosephineError whose message nam
 the line, the keyword and what was expected; the programs must turn the same mistakes into
 ``josephineSolver: error: ...`` on stderr, exit status 1, without a traceback.
 
-74 malformed inputs in all (62 read through the settings API, 12 given to josephineSolver);
+85 malformed inputs in all (73 read through the settings API, 12 given to josephineSolver);
 
 """
 
@@ -279,24 +279,38 @@ def test_unknown_keyword(tmp_path, relative, dicts, keyword, hint):
 
 
 @pytest.mark.parametrize(
-    "relative, dicts, missing",
+    "relative, dicts, missing, misspelt",
     [
-        (CD, {"control": {"endTme": 1.0, "deltaT": 1e-4, "writeInterval": 0.01}}, "endTime"),
+        (
+            CD,
+            {"control": {"endTme": 1.0, "deltaT": 1e-4, "writeInterval": 0.01}},
+            "endTime",
+            "endTme",
+        ),
         (
             PD,
             {"particles": {**PARTICLES, "walls": {"w": {"point": [0, 0], "nromal": [0, 1]}}}},
             "normal",
+            "nromal",
         ),
     ],
     ids=["endTme", "nromal"],
 )
-def test_misspelt_required_keyword(tmp_path, relative, dicts, missing):
+def test_misspelt_required_keyword(tmp_path, relative, dicts, missing, misspelt):
     """A required keyword is read before the unknown ones are looked for: the error is that
-    it is missing (without a hint at the misspelling), where its dictionary opens."""
+    it is missing, at the line of the keyword that looks like its misspelling, named with a
+    hint."""
     case = make_case(tmp_path, **dicts)
     err = read_error(read_case, case)
-    line = 1 if relative == CD else opening_line(case, relative, "w")
-    check_error(err, relative, line, missing, f"keyword '{missing}' is missing")
+    line = line_of(case, relative, misspelt)
+    check_error(
+        err,
+        relative,
+        line,
+        misspelt,
+        f"keyword '{missing}' is missing",
+        f"'{misspelt}' is not a keyword here: did you mean '{missing}'?",
+    )
 
 
 @pytest.mark.parametrize(
@@ -480,6 +494,60 @@ def test_polygon_with_too_few_points(tmp_path, points):
     case = make_case(tmp_path, particles={**PARTICLES, "fluid": {"p": polygon}})
     err = read_error(read_particles, case)
     check_error(err, PD, line_of(case, PD, "points"), "points", "needs at least 3 points")
+
+
+PLATE = {"type": "line", "start": [0.25, 0.1, 0], "end": [0.35, 0.1, 0]}
+
+
+def test_bodies_read_with_defaults(tmp_path):
+    circle = {"type": "circle", "centre": [0.3, 0.1, 0], "radius": 0.05, "angularVelocity": 2}
+    case = make_case(tmp_path, particles={**PARTICLES, "bodies": {"plate": PLATE, "c": circle}})
+    plate, c = read_particles(case).bodies
+    assert plate.name == "plate" and plate.points == ((0.25, 0.1), (0.35, 0.1))
+    assert plate.marker_spacing == 0.02 and plate.transfer_radius == 2.0
+    assert plate.velocity == (0.0, 0.0) and plate.origin is None
+    assert c.shape == "circle" and c.radius == 0.05 and c.angular_velocity == 2.0
+
+
+@pytest.mark.parametrize(
+    "body, key, expected",
+    [
+        ({**PLATE, "end": PLATE["start"]}, "end", "start and end coincide"),
+        ({**PLATE, "markerSpacing": 0.005}, "markerSpacing", "below dx/2"),
+        ({**PLATE, "transferRadius": 1.0}, "transferRadius", "at least 1.5"),
+        ({**PLATE, "markerSpacing": -1}, "markerSpacing", "positive"),
+        ({**PLATE, "type": "sphere"}, "type", "line"),
+        ({"type": "circle", "centre": [0, 0, 0], "radius": 0}, "radius", "positive"),
+        ({"type": "polygon", "points": [[0, 0, 0], [1, 0, 0]]}, "points", "at least 3 points"),
+        ({**PLATE, "velocit": [1, 0, 0]}, "velocit", "velocity"),
+    ],
+    ids=["coincident", "spacing", "radius", "negative", "type", "zero-radius", "polygon", "typo"],
+)
+def test_bad_body(tmp_path, body, key, expected):
+    case = make_case(tmp_path, particles={**PARTICLES, "bodies": {"plate": body}})
+    err = read_error(read_particles, case)
+    lines = (case / PD).read_text().splitlines()
+    start = line_of(case, PD, "bodies")
+    line = next(i + 1 for i in range(start, len(lines)) if re.match(rf"\s*{key}\s", lines[i]))
+    check_error(err, PD, line, key, expected, "bodies/plate")
+
+
+@pytest.mark.parametrize(
+    "bodies, forces, key, expected",
+    [
+        ({"plate": PLATE}, {"type": "forces", "bodies": ["plat"]}, "bodies", "no body 'plat'"),
+        ({}, {"type": "forces"}, "type", "particleDict has no 'bodies'"),
+        ({"plate": PLATE}, {"type": "forces", "CofR": [0, 0, 1]}, "CofR", "z = 0"),
+    ],
+    ids=["unknown-body", "no-bodies", "cofr-z"],
+)
+def test_bad_forces_function_object(tmp_path, bodies, forces, key, expected):
+    particles = {**PARTICLES, "bodies": bodies} if bodies else PARTICLES
+    case = make_case(tmp_path, particles=particles, control={**CONTROL, "functions": {"f": forces}})
+    settings = read_case(case)
+    with pytest.raises(JosephineError) as info:
+        make_function_objects(settings.control.functions, settings.particles)
+    check_error(info.value, CD, line_of(case, CD, key), key, expected)
 
 
 @pytest.mark.parametrize(

@@ -66,3 +66,36 @@ def test_vtk_round_trip_with_changing_particle_count(tmp_path):
         mesh = reader.read()[0]  # the collection reader gives one block per part
         np.testing.assert_array_equal(mesh.point_data["rho"], expected.y[:, 4])
         np.testing.assert_array_equal(mesh.point_data["m"], expected.m)
+
+
+def test_fields_option_limits_the_point_data(tmp_path):
+    import subprocess
+    import sys
+
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+
+    case = tmp_path / "case"
+    shutil.copytree(TUTORIAL / "system", case / "system")
+    shutil.copytree(TUTORIAL / "constant", case / "constant")
+    write_particles(
+        case / "0", particles(20, 0), np.zeros(20), binary=True, time=0.0, index=0, delta_t=1e-3
+    )
+    run_program("josephineToVTK", case, "-fields", "(U p)")
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(str(case / "VTK" / "case_0.vtp"))
+    reader.Update()
+    data = reader.GetOutput().GetPointData()
+    assert [data.GetArrayName(i) for i in range(data.GetNumberOfArrays())] == ["U", "p"]
+    assert reader.GetOutput().GetNumberOfPoints() == 20
+
+    code = (
+        "import sys; sys.argv[0] = 'josephineToVTK'; "
+        "import josephine.utilities.josephineToVTK as m; m.entry()"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code, "-case", str(case), "-fields", "(U pressure)"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 1
+    assert "unknown field 'pressure'" in result.stderr and "Traceback" not in result.stderr

@@ -1,0 +1,126 @@
+"""A case's results measured from its function-object records, for josephineWaves and
+josephineConvergence: the wave channel against theory (`josephine.analysis.channel`), the
+loads on a body against the waves above it (`josephine.analysis.plate`) and the dam-break
+wall pressure against a reference (`josephine.analysis.dambreak`). Each raises a
+JosephineError naming the records when they cannot be analysed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from josephine.analysis.channel import ChannelResult, analyse_channel
+from josephine.analysis.dambreak import (
+    P1_HEIGHT_OVER_H,
+    PressureScore,
+    load_reference,
+    nondimensional,
+    score,
+)
+from josephine.analysis.plate import WaveLoads, wave_loads
+from josephine.case.settings import CaseSettings
+from josephine.errors import JosephineError
+from josephine.io.functionobjectfiles import collect_series
+from josephine.simulation.functionobjects import (
+    Forces,
+    WaveGauges,
+    function_objects_of_type,
+    make_function_objects,
+)
+from josephine.simulation.scene import Scene
+
+
+def _records(case: Path, name: str, file_name: str) -> tuple[np.ndarray, np.ndarray]:
+    t, values = collect_series(case, name, file_name)
+    if len(t) == 0:
+        raise JosephineError(
+            f"the records of '{name}' hold no rows: run josephineSolver (or josephineProbes) first",
+            file=str(case / "postProcessing" / name),
+        )
+    return t, values
+
+
+def channel_of_case(case: Path, settings: CaseSettings, periods: int) -> ChannelResult:
+    """Wavelength, height and reflection from the first waveGauges function object; with
+    immersed bodies, the reflection upstream of them."""
+    piston = settings.particles.piston
+    if piston is None:
+        raise JosephineError("the case has no piston wall", file=str(case / "system/particleDict"))
+    gauge = function_objects_of_type(settings, "waveGauges")[0]
+    t, eta = _records(case, gauge.name, "eta")
+    scene = Scene.from_settings(settings)
+    zone_start = scene.absorbing_zone.x_start if scene.absorbing_zone else max(gauge.x)
+    for body in scene.bodies:  # incident and reflected waves are apart upstream of a body
+        zone_start = min(zone_start, body.markers[:, 0].min() - body.weights.cutoff)
+    try:
+        return analyse_channel(
+            t,
+            eta,
+            gauge.x,
+            frequency=piston.frequency,
+            amplitude=piston.amplitude,
+            depth=settings.particles.still_water_level,
+            zone_start=zone_start,
+            periods=periods,
+            g=abs(settings.physical.gravity[1]),
+        )
+    except ValueError as err:
+        raise JosephineError(
+            f"cannot analyse the gauges: {err}", file=str(case / "postProcessing" / gauge.name)
+        ) from None
+
+
+def loads_of_case(case: Path, settings: CaseSettings, periods: int) -> tuple[str, float, WaveLoads]:
+    """The first forces function object's loads against eta at the wave gauge nearest above
+    the first body's centre (within dx): (forces name, gauge x, loads)."""
+    functions = make_function_objects(settings.control.functions, settings.particles)
+    forces = [fo for fo in functions if isinstance(fo, Forces)]
+    gauges = [(fo, k) for fo in functions if isinstance(fo, WaveGauges) for k in range(len(fo.x))]
+    body = Scene.from_settings(settings).bodies[0]
+    where = str(case / "system/controlDict")
+    if not forces:
+        raise JosephineError("no forces function object: no loads to analyse", file=where)
+    centre = body.origin[0]
+    if not gauges:
+        raise JosephineError("no waveGauges function object to set the loads against", file=where)
+    gauge, k = min(gauges, key=lambda gk: abs(gk[0].x[gk[1]] - centre))
+    if abs(gauge.x[k] - centre) > settings.particles.dx:
+        raise JosephineError(
+            f"no wave gauge within dx of the centre x = {centre:g} m of body '{body.name}'",
+            file=where,
+        )
+    t_eta, eta = _records(case, gauge.name, "eta")
+    t_f, f = _records(case, forces[0].name, "force.dat")
+    try:
+        loads = wave_loads(
+            t_eta, eta[:, k], t_f, f[:, :2], settings.particles.piston.frequency, periods
+        )
+    except ValueError as err:
+        raise JosephineError(
+            f"cannot analyse the loads: {err}", file=str(case / "postProcessing" / forces[0].name)
+        ) from None
+    return forces[0].name, float(gauge.x[k]), loads
+
+
+def dambreak_of_case(
+    case: Path, settings: CaseSettings, reference: Path
+) -> tuple[float, PressureScore, PressureScore]:
+    """The wall pressure of the probe nearest 0.192 H (H the water column's height) scored
+    against a reference curve (t*, p*): (probe height, the run's score, the reference's own
+    arrival and plateau with rms 0)."""
+    probes = [fo for fo in function_objects_of_type(settings, "probes") if "p" in fo.fields]
+    if not probes:
+        raise JosephineError(
+            "no probes of p in system/controlDict", file=str(case / "system/controlDict")
+        )
+    height = settings.particles.still_water_level
+    fo = probes[0]
+    k = int(np.argmin(np.abs(fo.points[:, 1] - P1_HEIGHT_OVER_H * height)))
+    t, p = _records(case, fo.name, "p")
+    g = float(np.hypot(*settings.physical.gravity))
+    t_star, p_star = nondimensional(t, p[:, k], height=height, rho0=settings.physical.rho0, g=g)
+    t_ref, p_ref = load_reference(reference)
+    own = score(t_ref, p_ref, t_ref, p_ref)
+    return float(fo.points[k, 1]), score(t_star, p_star, t_ref, p_ref), own

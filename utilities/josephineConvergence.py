@@ -1,0 +1,196 @@
+"""josephineConvergence: the error against the run time.
+
+Runs a case whose system/particleDict sets `resolution` (particles over the depth, as the
+tutorials do) at each of `-resolutions`, in <case>/convergence/<resolution>/ (a fresh copy
+of system/ and constant/), and measures each run against the case's reference:
+
+| case        | errors                                                                 |
+|-------------|------------------------------------------------------------------------|
+| wave channel (a piston) | wavelength against linear dispersion, height against Biesel |
+| plate (immersed bodies) | reflection coefficient against the paper's 0.13             |
+| dam break (probes of p) | P1 arrival (in t sqrt(g/H)) and plateau against `-reference` |
+
+Writes convergence/errors.dat (one row per resolution: dx, particles, the solver's wall time,
+the errors) and convergence/errors.png (each error against the wall time, log-log), and
+prints the orders observed: the fitted slopes of log(error) against log(dx) and against
+log(wall time).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from josephine.analysis.cases import channel_of_case, dambreak_of_case
+from josephine.case.settings import read_case
+from josephine.cli.args import ProgramArguments, run_program
+from josephine.cli.log import Progress, banner, end_banner
+from josephine.errors import JosephineError
+from josephine.io.atomic import atomic_write_text
+from josephine.io.particlefields import read_particles
+
+# The paper's reflection coefficient of the plate (section 4.3).
+PAPER_PLATE_REFLECTION = 0.13
+RESOLUTION = re.compile(r"^(resolution\s+)[^;]*;", re.M)
+BOOKKEEPING = ("resolution", "dx", "particles", "wall")
+
+
+def set_resolution(particle_dict: Path, resolution: int) -> None:
+    text = particle_dict.read_text()
+    new, n = RESOLUTION.subn(rf"\g<1>{resolution};", text)
+    if n != 1:
+        raise JosephineError(
+            "the case must set 'resolution N;' once at the top level of its particleDict "
+            "(dx derived from it, as in the tutorials) to be run at several resolutions",
+            file=str(particle_dict),
+            keyword="resolution",
+        )
+    particle_dict.write_text(new)
+
+
+def run(program: str, case: Path) -> float:
+    """Run an installed program on a case (log in case/log.<program>); its wall time (s)."""
+    code = (
+        f"import sys; sys.argv[0] = {program!r}; "
+        f"import josephine.utilities.{program} as m; m.entry()"
+    )
+    start = time.perf_counter()
+    with open(case / f"log.{program}", "w") as log:
+        done = subprocess.run(
+            [sys.executable, "-c", code, "-case", str(case)], stdout=log, stderr=subprocess.PIPE
+        )
+    if done.returncode != 0:
+        raise JosephineError(f"{program} failed on '{case}':\n{done.stderr.decode()[-2000:]}")
+    return time.perf_counter() - start
+
+
+def errors_of(case: Path, reference: Path | None, periods: int) -> dict[str, float]:
+    """The run's errors against the case's reference (see the module docstring)."""
+    settings = read_case(case)
+    if settings.particles.bodies:
+        result = channel_of_case(case, settings, periods)
+        return {"|K_R - 0.13|": abs(result.reflection - PAPER_PLATE_REFLECTION)}
+    if settings.particles.piston is not None:
+        result = channel_of_case(case, settings, periods)
+        return {
+            "|L_s/L_t - 1|": abs(result.error_linear),
+            "|H/H_Biesel - 1|": abs(result.height / result.biesel - 1.0),
+        }
+    if reference is None:
+        raise JosephineError("a dam break needs -reference FILE (t*, p* of Buchner's P1)")
+    _, run_score, ref = dambreak_of_case(case, settings, reference)
+    return {
+        "|arrival - ref| (t*)": abs(run_score.arrival - ref.arrival),
+        "|plateau/ref - 1|": abs(run_score.plateau / ref.plateau - 1.0),
+        "rms (p*)": run_score.rms,
+    }
+
+
+def order(x: list[float], e: list[float]) -> float:
+    """Slope of log(e) against log(x) (nan with fewer than two positive errors)."""
+    ok = [(a, b) for a, b in zip(x, e, strict=True) if a > 0 and b > 0]
+    if len(ok) < 2:
+        return math.nan
+    return float(np.polyfit(np.log([a for a, _ in ok]), np.log([b for _, b in ok]), 1)[0])
+
+
+def plot(path: Path, rows: list[dict], names: list[str], title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    wall = [r["wall"] for r in rows]
+    for name in names:
+        ax.loglog(wall, [max(r[name], 1e-16) for r in rows], "o-", label=name)
+    for r in rows:
+        ax.annotate(f"{r['resolution']}", (r["wall"], max(r[names[0]], 1e-16)), fontsize=8)
+    ax.set_xlabel("solver wall time (s)")
+    ax.set_ylabel("error")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def main() -> int:
+    args = ProgramArguments(
+        "josephineConvergence", "Run a case at several resolutions: error against run time."
+    )
+    args.add_option(
+        "-resolutions", metavar="LIST", help="particles over the depth, e.g. '(15 20 30)'"
+    )
+    args.add_option("-reference", metavar="FILE", help="dam break: the P1 reference (t*, p*)")
+    args.add_option("-periods", metavar="N", help="wave periods analysed", default="5")
+    opts = args.parse()
+    words = re.split(r"[\s,()]+", opts.resolutions or "")
+    resolutions = [int(w) for w in words if w.isdigit()]
+    if len(resolutions) < 2 or len(resolutions) != len([w for w in words if w]):
+        raise JosephineError(
+            f"option '-resolutions' expects two or more whole numbers, e.g. '(15 20 30)', "
+            f"found '{opts.resolutions}'"
+        )
+    reference = Path(opts.reference) if opts.reference else None
+    if reference is not None and not reference.is_file():
+        raise JosephineError("reference file not found", file=str(reference))
+    print(banner("josephineConvergence", str(opts.case)))
+    read_case(opts.case)  # the base case must be valid before anything runs
+    out = opts.case / "convergence"
+    rows = []
+    progress = Progress(len(resolutions), 0, label="Runs")
+    for k, resolution in enumerate(sorted(resolutions)):
+        case = out / str(resolution)
+        shutil.rmtree(case, ignore_errors=True)
+        for folder in ("system", "constant"):
+            shutil.copytree(opts.case / folder, case / folder)
+        set_resolution(case / "system/particleDict", resolution)
+        run("josephineParticles", case)
+        wall = run("josephineSolver", case)
+        settings = read_case(case)
+        n = len(read_particles(case / "0"))
+        row = {"resolution": resolution, "dx": settings.particles.dx, "particles": n, "wall": wall}
+        row.update(errors_of(case, reference, int(opts.periods)))
+        rows.append(row)
+        print(
+            f"resolution {resolution}: {n} particles, {wall:.1f} s; "
+            + ", ".join(f"{name} {row[name]:.4g}" for name in row if name not in BOOKKEEPING)
+        )
+        progress.update(k + 1)
+    progress.close()
+    names = [name for name in rows[0] if name not in BOOKKEEPING]
+    header = ["resolution", "dx (m)", "particles", "wall (s)", *names]
+    lines = ["# " + "  ".join(header)]
+    for r in rows:
+        lines.append(
+            f"{r['resolution']:10d}  {r['dx']:.6g}  {r['particles']:9d}  {r['wall']:9.1f}  "
+            + "  ".join(f"{r[name]:.6g}" for name in names)
+        )
+    dx = [r["dx"] for r in rows]
+    wall = [r["wall"] for r in rows]
+    for name in names:
+        e = [r[name] for r in rows]
+        lines.append(
+            f"# {name}: order {order(dx, e):+.2f} in dx, {order(wall, e):+.2f} in wall time"
+        )
+    atomic_write_text(out / "errors.dat", "\n".join(lines) + "\n")
+    plot(out / "errors.png", rows, names, f"{opts.case.resolve().name}: error against run time")
+    print("\n".join(lines))
+    print(f"-> {out / 'errors.dat'}, {out / 'errors.png'}")
+    print(end_banner())
+    return 0
+
+
+def entry() -> None:
+    run_program(main, "josephineConvergence")
