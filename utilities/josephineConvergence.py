@@ -6,7 +6,8 @@ of system/ and constant/), and measures each run against the case's reference:
 
 | case        | errors                                                                 |
 |-------------|------------------------------------------------------------------------|
-| wave channel (a piston) | wavelength against linear dispersion, height against Biesel |
+| wave channel (a piston) | wavelength against linear and Stokes third-order dispersion  |
+|             | (with the measured height), height against Biesel                          |
 | plate (immersed bodies) | reflection coefficient against the paper's 0.13             |
 | dam break (probes of p) | P1 arrival (in t sqrt(g/H)) and plateau against `-reference` |
 
@@ -81,6 +82,7 @@ def errors_of(case: Path, reference: Path | None, periods: int) -> dict[str, flo
         result = channel_of_case(case, settings, periods)
         return {
             "|L_s/L_t - 1|": abs(result.error_linear),
+            "|L_s/L_t3 - 1|": abs(result.error_stokes3),
             "|H/H_Biesel - 1|": abs(result.height / result.biesel - 1.0),
         }
     if reference is None:

@@ -32,8 +32,8 @@ def main() -> int:
     print(result.row())
     print(
         f"H = {result.height:.4f} m at x = {result.height_x:g} m; Biesel {result.biesel:.4f} m;"
-        f" reflection from gauges at x = {result.reflection_gauges[0]:g} and "
-        f"{result.reflection_gauges[1]:g} m"
+        f" reflection from the gauges between x = {result.reflection_gauges[0]:g} and "
+        f"{result.reflection_gauges[1]:g} m (least squares, at their centre)"
     )
     if settings.particles.bodies:
         name, x, loads = loads_of_case(opts.case, settings, int(opts.periods))

@@ -6,8 +6,9 @@ Methods (all over the last `periods` whole wave periods of the record):
 - wave height H at a gauge: mean crest-to-trough height over those periods (temporal);
 - wavelength L_s: from the phase of the fundamental along the gauges between one wavelength
   from the piston and the absorbing zone (spatial: the phase grows by 2 pi per wavelength);
-- reflection K_R: Goda & Suzuki's two-gauge method on the pair of those gauges whose spacing
-  is closest to a quarter wavelength (far from the method's singularity at half a wavelength);
+- reflection K_R: incident and reflected waves separated by least squares over those gauges
+  (`waves.incident_reflected`, Goda & Suzuki's method generalised to N gauges, with the
+  measured decay), compared at the centre of the gauges;
 - decay: the fitted slope of ln(first-harmonic amplitude) along the gauges, per wavelength.
 """
 
@@ -20,8 +21,8 @@ import numpy as np
 
 from josephine.analysis.waves import (
     biesel_height_over_stroke,
-    goda_suzuki,
     harmonic,
+    incident_reflected,
     linear_wavenumber,
     stokes3_wavenumber,
     wavelength_from_phases,
@@ -40,7 +41,7 @@ class ChannelResult:
     biesel: float  # Biesel's first-order height for the stroke (m)
     decay_per_wavelength: float  # relative height loss per wavelength
     reflection: float  # K_R
-    reflection_gauges: tuple[float, float]
+    reflection_gauges: tuple[float, float]  # the span of the gauges used
 
     @property
     def error_linear(self) -> float:
@@ -115,16 +116,7 @@ def analyse_channel(
     k3 = stokes3_wavenumber(omega, depth, height, g)
     slope = np.polyfit(xs, np.log(np.abs(z)), 1)[0]
     decay = 1.0 - math.exp(slope * wavelength)
-    # reflection: the pair closest to a quarter wavelength apart, nearest the zone
-    best = None
-    for i in range(len(xs)):
-        for j in range(i + 1, len(xs)):
-            quality = abs((xs[j] - xs[i]) / l_lin - 0.25)
-            key = (round(quality, 2), -xs[j])
-            if best is None or key < best[0]:
-                best = (key, i, j)
-    _, i, j = best
-    a_in, a_re = goda_suzuki(z[i], z[j], k_lin, xs[j] - xs[i])
+    a_in, a_re = incident_reflected(xs, z, k_lin, decay=-slope)
     return ChannelResult(
         frequency=frequency,
         wavelength=wavelength,
@@ -135,5 +127,5 @@ def analyse_channel(
         biesel=biesel_height_over_stroke(k_lin * depth) * 2.0 * amplitude,
         decay_per_wavelength=decay,
         reflection=a_re / a_in,
-        reflection_gauges=(float(xs[i]), float(xs[j])),
+        reflection_gauges=(float(xs.min()), float(xs.max())),
     )

@@ -25,6 +25,7 @@ class WaveLoads:
     lift_amplitude: float  # first harmonic of Fy (N/m)
     drag_amplitude: float  # first harmonic of Fx (N/m)
     lift_phase: float  # phase of the lift's fundamental after eta's (degrees, -180..180)
+    drag_phase: float  # the same for the drag (+-90: zero at crests and troughs)
     lift_at_crests: float  # mean Fy at the crests of eta, minus the mean Fy (N/m)
     lift_at_troughs: float  # mean Fy at the troughs, minus the mean Fy (N/m)
     drag_at_crests_troughs: float  # mean |Fx - mean Fx| at crests and troughs (N/m)
@@ -38,8 +39,9 @@ class WaveLoads:
             f"lift amplitude {self.lift_amplitude:.4g} N/m, phase {self.lift_phase:+.0f} deg "
             f"after the crests (at crests {self.lift_at_crests:+.4g}, at troughs "
             f"{self.lift_at_troughs:+.4g} N/m about its mean {self.mean_lift:+.4g}); drag "
-            f"amplitude {self.drag_amplitude:.4g} N/m = {ratio:.3f} x lift, "
-            f"{self.drag_at_crests_troughs:.4g} N/m at crests and troughs"
+            f"amplitude {self.drag_amplitude:.4g} N/m = {ratio:.3f} x lift, phase "
+            f"{self.drag_phase:+.0f} deg, {self.drag_at_crests_troughs:.4g} N/m at crests and "
+            "troughs"
         )
 
 
@@ -70,7 +72,9 @@ def wave_loads(
         fit_harmonic(t, s, omega) for s in (eta, fy, fx)
     )
     # eta = Re(Z e^{-i w t}): a later maximum has a larger arg(Z)
-    lag = math.degrees(np.angle(z_lift / z_eta)) if abs(z_eta) > 0 else math.nan
+    lag, drag_lag = (
+        math.degrees(np.angle(z / z_eta)) if abs(z_eta) > 0 else math.nan for z in (z_lift, z_drag)
+    )
     crests, troughs = [], []
     period = 1.0 / frequency
     for k in range(n_periods):
@@ -85,6 +89,7 @@ def wave_loads(
         lift_amplitude=abs(z_lift),
         drag_amplitude=abs(z_drag),
         lift_phase=lag,
+        drag_phase=drag_lag,
         lift_at_crests=float(fy[crests].mean() - mean_lift),
         lift_at_troughs=float(fy[troughs].mean() - mean_lift),
         drag_at_crests_troughs=float(np.abs(fx[extremes] - mean_drag).mean()),

@@ -89,15 +89,24 @@ def harmonic(t: np.ndarray, eta: np.ndarray, omega: float) -> complex:
     return fit_harmonic(t, eta, omega)[1]
 
 
-def goda_suzuki(z1: complex, z2: complex, k: float, spacing: float) -> tuple[float, float]:
-    """Incident and reflected amplitudes from the harmonics Z1, Z2 of two gauges a distance
-    `spacing` apart (gauge 2 further along the incident direction), Goda & Suzuki (1976) in
-    the complex form of FORMULAS.md section 4. Singular at k spacing = n pi."""
-    delta = k * spacing
-    s = 2j * math.sin(delta)
-    incident = (z2 - z1 * np.exp(-1j * delta)) / s
-    reflected = (z1 * np.exp(1j * delta) - z2) / s
-    return abs(incident), abs(reflected)
+def incident_reflected(
+    x: np.ndarray, z: np.ndarray, k: float, decay: float = 0.0, at: float | None = None
+) -> tuple[float, float]:
+    """Incident and reflected amplitudes at x = `at` (default: the centre of the gauges, where
+    the fit extrapolates least) from the harmonics Z of gauges at positions x, by least
+    squares over all the gauges (Zelt & Skjelbreia's generalisation of Goda & Suzuki's two-gauge
+    method, FORMULAS.md section 4):
+
+        Z(x) = A_I e^{(ik - decay) x} + A_R e^{(-ik + decay) x}
+
+    with `decay` (1/m) the damping of the waves along their path (the incident wave decays
+    towards +x, the reflected one towards -x). With two gauges and no decay this is Goda &
+    Suzuki's formula exactly; more gauges average out the noise of any one pair and avoid
+    the pair's singularity at k dl = n pi."""
+    at = float(np.mean(x)) if at is None else at
+    basis = np.column_stack([np.exp((1j * k - decay) * x), np.exp((-1j * k + decay) * x)])
+    (a_i, a_r), *_ = np.linalg.lstsq(basis, np.asarray(z, dtype=complex), rcond=None)
+    return abs(a_i) * math.exp(-decay * at), abs(a_r) * math.exp(decay * at)
 
 
 def wavelength_from_phases(x: np.ndarray, z: np.ndarray) -> float:

@@ -23,6 +23,7 @@ def test_phase_crest_values_and_drag_in_quadrature():
     assert loads.lift_amplitude == pytest.approx(7.2, rel=1e-3)
     assert loads.drag_amplitude == pytest.approx(1.5, rel=1e-3)
     assert abs(abs(loads.lift_phase) - 180.0) < 1.0
+    assert abs(abs(loads.drag_phase) - 90.0) < 1.0
     # sampled every 0.01 s, a crest is caught within half a sample of its time: 1 % of 7.2
     assert loads.lift_at_crests == pytest.approx(-7.2, rel=0.01)
     assert loads.lift_at_troughs == pytest.approx(7.2, rel=0.01)

@@ -8,8 +8,8 @@ import pytest
 
 from josephine.analysis.waves import (
     biesel_height_over_stroke,
-    goda_suzuki,
     harmonic,
+    incident_reflected,
     linear_wavenumber,
     stokes3_wavenumber,
     wavelength_from_phases,
@@ -41,15 +41,28 @@ def test_stokes_third_order_against_fenton_case_c():
     assert 2 * math.pi / k / d == pytest.approx(2.3152, abs=2e-4)
 
 
-def test_goda_suzuki_recovers_synthetic_waves():
-    """FORMULAS.md 4: a_I = 0.05, a_R = 0.02, k dl = 0.7 recovered to 1e-5."""
+def test_incident_reflected_recovers_synthetic_waves():
+    """FORMULAS.md 4: a_I = 0.05, a_R = 0.02, k dl = 0.7 recovered to 1e-5 from two gauges
+    (Goda & Suzuki's case), and from seven gauges with waves that decay along their path."""
     k, omega, dl = 2 * math.pi / 1.2, 2 * math.pi * 1.1, 0.7 / (2 * math.pi / 1.2)
     t = np.linspace(0.0, 20 / 1.1, 4001)
 
     def eta(x):
         return 0.05 * np.cos(k * x - omega * t) + 0.02 * np.cos(k * x + omega * t + 0.4)
 
-    a_i, a_r = goda_suzuki(harmonic(t, eta(0.3), omega), harmonic(t, eta(0.3 + dl), omega), k, dl)
+    pair = np.array([0.3, 0.3 + dl])
+    z = np.array([harmonic(t, eta(x), omega) for x in pair])
+    a_i, a_r = incident_reflected(pair, z, k, at=0.3)
+    assert a_i == pytest.approx(0.05, abs=1e-5) and a_r == pytest.approx(0.02, abs=1e-5)
+    decay, gauges = 0.4, np.linspace(0.5, 1.1, 7)
+
+    def decaying(x):  # amplitudes 0.05 and 0.02 at x = 0.8, the gauges' centre
+        return 0.05 * np.exp(-decay * (x - 0.8)) * np.cos(k * x - omega * t) + 0.02 * np.exp(
+            decay * (x - 0.8)
+        ) * np.cos(k * x + omega * t + 0.4)
+
+    z = np.array([harmonic(t, decaying(x), omega) for x in gauges])
+    a_i, a_r = incident_reflected(gauges, z, k, decay=decay)
     assert a_i == pytest.approx(0.05, abs=1e-5) and a_r == pytest.approx(0.02, abs=1e-5)
     xs = np.linspace(0.0, 1.0, 5)
     z = np.array([harmonic(t, 0.05 * np.cos(k * x - omega * t), omega) for x in xs])

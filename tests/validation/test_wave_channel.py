@@ -1,7 +1,7 @@
 """The wave channel of the paper's section 4.2 at a coarse resolution: a regular wave from the
 piston, its wavelength against linear dispersion (../shared/refdata/FORMULAS.md section 1),
 its height against Biesel's transfer function (section 3.1) and the absorbing zone's
-reflection by the two-gauge method of Goda & Suzuki (section 4)."""
+reflection by least squares over the gauges (Goda & Suzuki generalised, section 4)."""
 
 from pathlib import Path
 
@@ -33,5 +33,6 @@ def test_wave_channel_coarse(tmp_path):
     # third-order theory puts the true wave 1.5 % longer than linear at this steepness; 3 %
     # leaves room for the coarse 15-layer column on top of both.
     assert abs(r["error_linear"]) < 0.03, r
-    # The absorbing zone reflects less than 5 % (the paper's figure for its zone).
+    # The absorbing zone reflects less than 5 % (the paper's figure for its zone); measured
+    # 0.022 here.
     assert r["reflection"] < 0.05, r
