@@ -18,10 +18,12 @@ def test_plate_reflection_and_loads(tmp_path):
     print(f"\nplateWave 20: K_R {channel.reflection:.3f}; {loads.report()}")
     # Measured 0.126 at 20 particles over the depth, 0.123 at 30 and 0.128 at 40 (least
     # squares over the 13 gauges, see the closing note of issue 4), against the paper's 0.13
-    # from 1.6 million particles. Runs that differ by round-off only (the kernel's exp)
-    # differ by 0.01-0.02 in K_R, and the absorber's own reflection (0.012 here without the
-    # plate) adds to or takes from the plate's with its phase: hence 0.03.
-    assert abs(channel.reflection - 0.13) < 0.03
+    # from 1.6 million particles. Runs that differ by round-off only (the kernel's exp, a
+    # fresh or a cached compilation) gave 0.109, 0.120 and 0.126 at 20: the violent
+    # free-surface flow amplifies round-off, and K_R from 10 periods carries that scatter
+    # (+-0.01); the absorber's own reflection (0.012 without the plate) adds to or takes
+    # from the plate's with its phase. Hence 0.04.
+    assert abs(channel.reflection - 0.13) < 0.04
     # Under a crest the fluid pushes the plate down (the dynamic pressure is larger above
     # it): the lift of the fluid on the plate is at its minimum with the crests, i.e. the
     # paper's forcing on the fluid, of the opposite sign, at its maximum (measured -168 deg).
