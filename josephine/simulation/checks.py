@@ -8,7 +8,7 @@ import numpy as np
 
 from josephine.boundaries.ghosts import Walls
 from josephine.particles.state import RHO, X, Y
-from josephine.simulation.scene import NeighbourSearchFailed, Scene
+from josephine.simulation.scene import Scene
 
 # Densities outside these bounds (relative to rho0) are far beyond the ~1 % variations of a
 # weakly compressible run (the paper, section 2.2): the run has blown up.
@@ -122,15 +122,6 @@ def offending_particles(
     low, high = np.percentile(xy, [1.0, 99.0], axis=0)
     reach = OUTLIER_SPREAD * np.maximum(high - low, scene.kernel.cutoff)
     return np.flatnonzero((np.abs(xy - centre) > reach).any(axis=1))
-
-
-def neighbour_search_fails(scene: Scene, y: np.ndarray, m: np.ndarray, t: float) -> bool:
-    """Whether the cell list cannot be built for the state y at time t."""
-    try:
-        scene.neighbourhood(y, m, t)
-    except NeighbourSearchFailed:
-        return True
-    return False
 
 
 def name_offending(ids: np.ndarray, xy: np.ndarray, t: float) -> str:

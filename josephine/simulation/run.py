@@ -34,7 +34,6 @@ from josephine.simulation.checks import (
     check_start,
     check_state,
     name_offending,
-    neighbour_search_fails,
     offending_particles,
 )
 from josephine.simulation.functionobjects import make_function_objects
@@ -225,25 +224,29 @@ class Solver:
                 step_wall = wallclock.perf_counter()
                 interactions += self.pairs
                 self.pairs = 0
+                np.copyto(last_good, self.particles.y)
                 try:
                     nb = self.derivative(self.particles.y, self.t, rk.first_stage)
-                    self.run_function_objects(nb)
-                    self.dt = self.choose_dt(rk.first_stage)
-                    np.copyto(last_good, self.particles.y)
-                    t_good = self.t
+                except NeighbourSearchFailed as err:  # on the state at t itself
+                    raise self.unstable(last_good, str(err), last_good, self.t) from None
+                self.run_function_objects(nb)
+                self.dt = self.choose_dt(rk.first_stage)
+                try:
                     rk.step(self.particles.y, self.t, self.dt, self.derivative)
-                except NeighbourSearchFailed as err:
-                    raise self.unstable(last_good, self.t, str(err)) from None
+                except NeighbourSearchFailed as err:  # on a stage of the step
+                    raise self.unstable(last_good, str(err), rk.y_stage, self.t + self.dt) from None
+                for body in self.scene.bodies:
+                    enforce_no_slip(
+                        body, self.particles.y, self.particles.m, self.t + self.dt, self.dt
+                    )
+                problem = check_state(self.particles.y, self.scene)
+                if problem is None:
+                    problem = self.keep_inside_walls(self.t + self.dt)
+                if problem is not None:  # on the state the step reached
+                    raise self.unstable(last_good, problem, self.particles.y, self.t + self.dt)
                 self.t += self.dt
                 self.step_index += 1
                 steps += 1
-                for body in self.scene.bodies:
-                    enforce_no_slip(body, self.particles.y, self.particles.m, self.t, self.dt)
-                problem = check_state(self.particles.y, self.scene)
-                if problem is None:
-                    problem = self.keep_inside_walls()
-                if problem is not None:
-                    raise self.unstable(last_good, t_good, problem)
                 self.sort_by_cell()
                 elapsed = wallclock.perf_counter() - step_wall
                 self.log(
@@ -271,11 +274,11 @@ class Solver:
             steps, self.t, wall, interactions + self.pairs, self.written, self.reflections
         )
 
-    def keep_inside_walls(self) -> str | None:
-        """Reflect particles that crossed a wall by less than half a spacing; deeper is a
-        blow-up, returned as its diagnosis."""
+    def keep_inside_walls(self, t: float) -> str | None:
+        """Reflect particles that crossed the walls (as they are at time t) by less than half
+        a spacing; deeper is a blow-up, returned as its diagnosis."""
         y = self.particles.y
-        walls = self.scene.walls_at(self.t)
+        walls = self.scene.walls_at(t)
         n, deep, wall = reflect_at_walls(y, walls, WALL_PENETRATION * self.scene.dx)
         self.reflections += n
         if deep < 0:
@@ -292,32 +295,27 @@ class Solver:
         order = self.last_neighbourhood.order
         self.particles.reorder(order[order < len(self.particles)])
 
-    def unstable(self, last_good: np.ndarray, t_good: float, problem: str) -> UnstableRun:
-        """The diagnosis to raise when the step from t_good failed (`problem`), after writing
-        the last good state as a time directory (unless that time is already written) and as
-        VTK/blowup_<time>.vtp, and the particles the diagnosis is about, in that same state,
-        as VTK/blowup_<time>_offending.vtp."""
+    def unstable(
+        self, last_good: np.ndarray, problem: str, failed: np.ndarray, t_failed: float
+    ) -> UnstableRun:
+        """The diagnosis to raise when the step from the current time (state `last_good`)
+        failed with `problem` on the state `failed` at t_failed (t_failed = the current time:
+        the cell list failed on last_good itself), after writing the last good state as a time
+        directory (unless that time is already written) and as VTK/blowup_<time>.vtp, and the
+        particles the diagnosis is about, in that same state, as
+        VTK/blowup_<time>_offending.vtp."""
         dt = self.dt
-        good, good_index = last_good, self.step_index
-        if self.t != t_good:  # a check failed on the state the step reached
-            failed, t_failed, good_index = self.particles.y, self.t, self.step_index - 1
-        elif neighbour_search_fails(self.scene, self.particles.y, self.particles.m, self.t):
-            # on the state at t itself, the start or what the previous step reached (and the
-            # checks passed): the last good state as far as they go
-            good = failed = self.particles.y.copy()
-            t_failed = self.t
-        else:  # on a stage of the step from t_good (the stage state the integrator holds)
-            failed, t_failed = self.integrator.y_stage, self.t + dt
+        t_good = self.t
         walls = self.scene.walls_at(t_failed)
         bad = offending_particles(
             problem, failed, self.scene, walls, WALL_PENETRATION * self.scene.dx
         )
+        good = last_good.copy()
         self.particles.y = good
-        self.t = t_good
         precision = self.settings.control.time_precision
         name = time_name(t_good, precision)
         try:
-            if read_time_state(self.settings.root / name)[:2] != (t_good, good_index):
+            if read_time_state(self.settings.root / name)[:2] != (t_good, self.step_index):
                 self.write()
             kept = f"The last good state (t = {t_good:.6g} s) is in '{name}/'"
         except OSError as err:  # pragma: no cover - disk full, permissions
