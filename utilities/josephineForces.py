@@ -10,19 +10,12 @@ from __future__ import annotations
 
 from josephine.cli.args import run_program
 from josephine.cli.overtimes import over_written_times
-from josephine.io.particlefields import read_body_forcing
 
 
 def sample(forces, t, folder, scene) -> None:
-    written = read_body_forcing(folder)
-    bodies = {b.name: b for b in scene.bodies}
+    scene.load_body_forcing(folder)
     for fo in forces:
-        forcing = {}
-        for name in fo.bodies:
-            x = bodies[name].at(t)[0]
-            # a time without forcing (the initial one) has none yet: zero, as in the run
-            forcing[name] = written.get(name, (x, 0.0 * x))
-        fo.record(t, forcing, bodies[fo.bodies[0]].at(t)[2])
+        fo.execute(t, None, scene, None)
 
 
 def main() -> int:

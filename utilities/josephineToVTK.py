@@ -12,7 +12,7 @@ from josephine.case.settings import read_case
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import Progress, banner, end_banner
 from josephine.errors import JosephineError
-from josephine.io.particlefields import read_body_forcing, read_particles
+from josephine.io.particlefields import read_particles
 from josephine.io.timedirs import list_times, select_times
 from josephine.io.vtk import VTK_FIELDS, merge_collection, parse_field_list, write_vtp
 from josephine.physics.eos import pressure_of
@@ -51,11 +51,8 @@ def main() -> int:
         file_name = f"{name}_{time_dir.name}.vtp"
         write_vtp(folder / file_name, particles, pressure_of(scene.eos, particles.y), t, fields)
         written.append((t, file_name))
-        forcing = read_body_forcing(time_dir)
-        for body in scene.bodies:  # the initial time has no forcing yet: zero, as in the run
-            x = body.at(t)[0]
-            forcing.setdefault(body.name, (x, 0.0 * x))
-        write_scene_vtp(folder, name, time_dir.name, t, scene, particles, forcing)
+        scene.load_body_forcing(time_dir)
+        write_scene_vtp(folder, name, time_dir.name, t, scene, particles)
         print(f"Time = {time_dir.name}: {len(particles)} particles -> VTK/{file_name}")
         progress.update(k + 1)
     progress.close()

@@ -209,23 +209,19 @@ class Forces:
             for name, title in (("force", "Force (N)"), ("moment", "Moment (N m)"))
         }
 
-    def record(self, t: float, forcing: dict[str, tuple[np.ndarray, np.ndarray]], origin):
-        """Append the loads at time t from each body's (marker positions, marker forces);
-        the moment is about CofR, or `origin` (the first body's origin at t) without one."""
-        centre = self.centre if self.centre is not None else origin
+    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
+        """Append the loads at time t from the bodies' marker forces (`ImmersedBody.force`);
+        the moment is about CofR, or the first body's origin at t without one."""
+        bodies = {b.name: b for b in scene.bodies}
+        centre = self.centre if self.centre is not None else bodies[self.bodies[0]].at(t)[2]
         force = np.zeros(2)
         moment = 0.0
-        for b in self.bodies:
-            f, m = body_loads(*forcing[b], centre)
+        for name in self.bodies:
+            f, m = body_loads(bodies[name].at(t)[0], bodies[name].force, centre)
             force += f
             moment += m
         self.files["force"].append(t, [force[0], force[1], 0.0])
         self.files["moment"].append(t, [0.0, 0.0, moment])
-
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
-        bodies = {b.name: b for b in scene.bodies}
-        forcing = {name: (bodies[name].at(t)[0], bodies[name].force) for name in self.bodies}
-        self.record(t, forcing, bodies[self.bodies[0]].at(t)[2])
 
     def close(self) -> None:
         for f in self.files.values():
@@ -315,21 +311,22 @@ class VTKOutput:
             self.folder / file_name, particles, pressure_of(scene.eos, particles.y), t, self.fields
         )
         merge_collection(self.folder, self.case_name, [(t, file_name)])
-        forcing = {b.name: (b.at(t)[0], b.force) for b in scene.bodies}
-        write_scene_vtp(self.folder, self.case_name, name, t, scene, particles, forcing)
+        write_scene_vtp(self.folder, self.case_name, name, t, scene, particles)
 
     def close(self) -> None:
         pass
 
 
-def write_scene_vtp(folder, case_name, name, t, scene: Scene, particles, forcing) -> None:
+def write_scene_vtp(folder, case_name, name, t, scene: Scene, particles) -> None:
     """The walls at time t (across the particles' extent, 2 dx beyond) and the bodies'
-    markers with their forces (name -> (x, F)) as ParaView data sets (josephine.io.vtk)."""
+    markers with their forces (`ImmersedBody.force`) as ParaView data sets
+    (josephine.io.vtk)."""
     xy = particles.y[:, :2]
     margin = 2.0 * scene.dx
     lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
     walls = scene.walls_at(t)
     segments = wall_segments(walls.point, walls.normal, lo, hi)
+    forcing = {b.name: (b.at(t)[0], b.force) for b in scene.bodies}
     write_scene(folder, case_name, name, t, segments, forcing)
 
 

@@ -25,7 +25,7 @@ from josephine.cli.log import Progress
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
-from josephine.io.particlefields import read_body_forcing, read_particles, write_particles
+from josephine.io.particlefields import read_particles, write_particles
 from josephine.io.timedirs import list_times, read_time_state, time_name
 from josephine.io.vtk import write_vtp
 from josephine.particles.state import Particles
@@ -122,7 +122,8 @@ class Solver:
                 "fluid regions of system/particleDict and rerun josephineParticles",
                 file=str(folder / "x"),
             )
-        self.resume_body_forcing(folder)
+        # the forcing of the step that ended at the start time, as the uninterrupted run had it
+        self.scene.load_body_forcing(folder)
         self.limits = TimeStepLimits(
             eps=self.scene.kernel.eps,
             c0=self.scene.eos.c0,
@@ -143,14 +144,6 @@ class Solver:
         self.dt = c.delta_t if last_dt is None or last_dt <= 0.0 else last_dt
         self.written: list[str] = []
         self.reflections = 0
-
-    def resume_body_forcing(self, folder: Path) -> None:
-        """The bodies' forcing of the step that ended at the start time (for the forces
-        function objects' first sample), as the uninterrupted run had it."""
-        written = read_body_forcing(folder)
-        for body in self.scene.bodies:
-            if body.name in written and written[body.name][1].shape == body.force.shape:
-                body.force = written[body.name][1].copy()
 
     # ----------------------------------------------------------------------------------------
     def derivative(self, y, t, dydt):

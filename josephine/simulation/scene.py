@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from josephine.boundaries.ghosts import Walls, make_ghosts
 from josephine.boundaries.immersed import ImmersedBody, make_body
 from josephine.boundaries.piston import PistonMotion
 from josephine.case.settings import CaseSettings, PistonSettings
+from josephine.io.particlefields import read_body_forcing
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
 from josephine.particles.state import DIM
@@ -85,6 +87,15 @@ class Scene:
         return cls(
             dx, kernel, eos, phys.gravity, viscosity, flux, walls, names, piston, zone, bodies
         )
+
+    def load_body_forcing(self, folder: Path) -> None:
+        """The bodies' marker forces of a written time (`<time>/bodies/<name>/F`: those of
+        the step that ended there); zero where the time has none (the initial one)."""
+        written = read_body_forcing(folder)
+        for body in self.bodies:
+            force = written.get(body.name, (None, None))[1]
+            ok = force is not None and force.shape == body.markers.shape
+            body.force = force.copy() if ok else np.zeros_like(body.markers)
 
     @property
     def nu(self) -> float:
