@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from josephine.analysis.cases import channel_of_case, dambreak_of_case
+from josephine.analysis.plots import figure, save_png
 from josephine.case.settings import read_case
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import Progress, banner, end_banner
@@ -104,12 +105,7 @@ def order(x: list[float], e: list[float]) -> float:
 
 
 def plot(path: Path, rows: list[dict], names: list[str], title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, (ax,) = figure(1, 4.5)
     wall = [r["wall"] for r in rows]
     for name in names:
         ax.loglog(wall, [max(r[name], 1e-16) for r in rows], "o-", label=name)
@@ -120,11 +116,7 @@ def plot(path: Path, rows: list[dict], names: list[str], title: str) -> None:
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    tmp = path.with_suffix(".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
+    save_png(fig, path)
 
 
 def main() -> int:

@@ -153,7 +153,8 @@ def function_histories(case: Path, only: str | None = None) -> list[History]:
 
 
 # ------------------------------------------------------------------------------------------
-def _figure(rows: int = 1, height: float = 4.2):
+def figure(rows: int = 1, height: float = 4.2):
+    """A figure (Agg, no display) of `rows` axes one above the other, and the axes."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(9.0, height * rows), dpi=110, layout="constrained")
@@ -200,7 +201,7 @@ def plot_history(history: History, path: Path, case_name: str = "") -> Path:
     for k, label in enumerate(history.labels):
         component = label.rsplit(" ", 1)[-1] if history.file == "U" else ""
         groups.setdefault(component, []).append(k)
-    fig, axes = _figure(len(groups), 4.2 if len(groups) == 1 else 3.2)
+    fig, axes = figure(len(groups), 4.2 if len(groups) == 1 else 3.2)
     for ax, (component, columns) in zip(axes, groups.items(), strict=True):
         colours = _colours(len(columns))
         for colour, k in zip(colours, columns, strict=True):
@@ -225,7 +226,7 @@ def plot_history(history: History, path: Path, case_name: str = "") -> Path:
 def _plot_gauges(history: History, x: np.ndarray, path: Path, case_name: str) -> Path:
     """Four gauges' records, and eta(x, t) of all of them as a colour map (the waves' crests
     are the stripes; their slope is the phase speed)."""
-    fig, (top, bottom) = _figure(2, 3.6)
+    fig, (top, bottom) = figure(2, 3.6)
     shown = np.unique(np.linspace(0, len(x) - 1, 4).round().astype(int))
     for colour, k in zip(_colours(len(shown)), shown, strict=True):
         top.plot(history.t, history.values[:, k], color=colour, lw=1.1, label=f"x = {x[k]:g} m")
@@ -320,7 +321,7 @@ def plot_pressure_reference(
         compared = 0
     else:
         compared = int(np.nanargmin(np.abs(np.array(ys) - dambreak.P1_HEIGHT_OVER_H * height)))
-    fig, (ax,) = _figure(1, 4.8)
+    fig, (ax,) = figure(1, 4.8)
     colours = _colours(len(history.labels))
     for k, colour in enumerate(colours):
         ts, ps = dambreak.nondimensional(
@@ -420,7 +421,7 @@ def plot_wave_theory(history: History, theory: WaveTheory, path: Path, case_name
     t, eta = history.t, history.values
     wavelength = 2.0 * math.pi / theory.k
     a = theory.wave_amplitude
-    fig, (top, bottom) = _figure(2, 3.6)
+    fig, (top, bottom) = figure(2, 3.6)
     # -- one gauge in time: the one nearest two wavelengths from the piston, before the zone
     inside = x < (theory.zone[0] if theory.zone is not None else np.inf)
     candidates = np.flatnonzero(inside & np.isfinite(x)) if inside.any() else np.arange(len(x))
