@@ -16,6 +16,12 @@ from josephine.errors import JosephineError
 def main() -> int:
     args = ProgramArguments("josephineWaves", "Analyse the wave gauges of a wave-channel case.")
     args.add_option("-periods", metavar="N", help="analyse the last N wave periods", default="5")
+    args.add_option(
+        "-until",
+        metavar="T",
+        help="analyse the periods that end at time T (default: the last record), e.g. before "
+        "the absorber's reflection or the waves' slow loss reach the gauges",
+    )
     args.add_flag("-row", help="print the table row only (for sweeps)")
     opts = args.parse()
     if not opts.periods.isdigit() or int(opts.periods) < 1:
@@ -23,8 +29,16 @@ def main() -> int:
             f"option '-periods' expects a whole number of wave periods (1 or more), "
             f"found '{opts.periods}'"
         )
+    until = None
+    if opts.until is not None:
+        try:
+            until = float(opts.until)
+        except ValueError:
+            raise JosephineError(
+                f"option '-until' expects a time in seconds, found '{opts.until}'"
+            ) from None
     settings = read_case(opts.case)
-    result = channel_of_case(opts.case, settings, int(opts.periods))
+    result = channel_of_case(opts.case, settings, int(opts.periods), until)
     if opts.row:
         print(result.row())
         return 0
@@ -36,7 +50,7 @@ def main() -> int:
         f"{result.reflection_gauges[1]:g} m (least squares, at their centre)"
     )
     if settings.particles.bodies:
-        name, x, loads = loads_of_case(opts.case, settings, int(opts.periods))
+        name, x, loads = loads_of_case(opts.case, settings, int(opts.periods), until)
         print(f"loads ({name}) against eta at x = {x:g} m: {loads.report()}")
     return 0
 

@@ -32,24 +32,35 @@ from josephine.simulation.functionobjects import (
 from josephine.simulation.scene import Scene
 
 
-def _records(case: Path, name: str, file_name: str) -> tuple[np.ndarray, np.ndarray]:
+def _records(
+    case: Path, name: str, file_name: str, until: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of a function object's file, up to time `until` (all when None)."""
     t, values = collect_series(case, name, file_name)
+    if until is not None:
+        keep = t <= until * (1.0 + 1e-12)
+        t, values = t[keep], values[keep]
     if len(t) == 0:
         raise JosephineError(
-            f"the records of '{name}' hold no rows: run josephineSolver (or josephineProbes) first",
+            f"the records of '{name}' hold no rows"
+            + (f" up to t = {until:g} s" if until is not None else "")
+            + ": run josephineSolver (or josephineProbes) first",
             file=str(case / "postProcessing" / name),
         )
     return t, values
 
 
-def channel_of_case(case: Path, settings: CaseSettings, periods: int) -> ChannelResult:
-    """Wavelength, height and reflection from the first waveGauges function object; with
-    immersed bodies, the reflection upstream of them."""
+def channel_of_case(
+    case: Path, settings: CaseSettings, periods: int, until: float | None = None
+) -> ChannelResult:
+    """Wavelength, height and reflection from the first waveGauges function object, over the
+    `periods` wave periods that end at `until` (the last record when None); with immersed
+    bodies, the reflection upstream of them."""
     piston = settings.particles.piston
     if piston is None:
         raise JosephineError("the case has no piston wall", file=str(case / "system/particleDict"))
     gauge = function_objects_of_type(settings, "waveGauges")[0]
-    t, eta = _records(case, gauge.name, "eta")
+    t, eta = _records(case, gauge.name, "eta", until)
     scene = Scene.from_settings(settings)
     zone_start = scene.absorbing_zone.x_start if scene.absorbing_zone else max(gauge.x)
     for body in scene.bodies:  # incident and reflected waves are apart upstream of a body
@@ -72,9 +83,12 @@ def channel_of_case(case: Path, settings: CaseSettings, periods: int) -> Channel
         ) from None
 
 
-def loads_of_case(case: Path, settings: CaseSettings, periods: int) -> tuple[str, float, WaveLoads]:
+def loads_of_case(
+    case: Path, settings: CaseSettings, periods: int, until: float | None = None
+) -> tuple[str, float, WaveLoads]:
     """The first forces function object's loads against eta at the wave gauge nearest above
-    the first body's centre (within dx): (forces name, gauge x, loads)."""
+    the first body's centre (within dx), over the periods that end at `until`: (forces name,
+    gauge x, loads)."""
     functions = make_function_objects(settings.control.functions, settings.particles)
     forces = [fo for fo in functions if isinstance(fo, Forces)]
     gauges = [(fo, k) for fo in functions if isinstance(fo, WaveGauges) for k in range(len(fo.x))]
@@ -91,8 +105,8 @@ def loads_of_case(case: Path, settings: CaseSettings, periods: int) -> tuple[str
             f"no wave gauge within dx of the centre x = {centre:g} m of body '{body.name}'",
             file=where,
         )
-    t_eta, eta = _records(case, gauge.name, "eta")
-    t_f, f = _records(case, forces[0].name, "force.dat")
+    t_eta, eta = _records(case, gauge.name, "eta", until)
+    t_f, f = _records(case, forces[0].name, "force.dat", until)
     try:
         loads = wave_loads(
             t_eta, eta[:, k], t_f, f[:, :2], settings.particles.piston.frequency, periods

@@ -99,6 +99,11 @@ def analyse_channel(
     k_lin = linear_wavenumber(omega, depth, g)
     l_lin = 2.0 * math.pi / k_lin
     t_start = t[-1] - periods / frequency
+    if t_start < t[0]:
+        raise ValueError(
+            f"the records span {t[-1] - t[0]:.3g} s, less than the {periods} wave periods "
+            f"({periods / frequency:.3g} s) to analyse"
+        )
     window = whole_periods(t, frequency, t_start)
     tw, ew = t[window], eta[window]
     usable = (x >= l_lin) & (x <= zone_start) & np.isfinite(ew).all(axis=0)

@@ -131,12 +131,15 @@ class SchemeSettings:
     | densityFlux | rusanov (eq. 4 as printed), rusanovHydrostatic (the same   | rusanov- |
     |             | flux on the departure from hydrostatic density: still      | Hydro-   |
     |             | water stays still; see RusanovFlux), or none               | static   |
+    | densityFlux-| psi, the factor on the flux (1: eq. 4; 0.1 for waves, see  | 1        |
+    | Coefficient | RusanovFlux)                                               |          |
     | viscosity   | morris (eq. 4, dissipative sign); dropped when mu = 0       | morris   |
     """
 
     kernel: str
     eps_over_dx: float
     density_flux: str
+    density_flux_coefficient: float
     viscosity: str
 
 
@@ -148,6 +151,7 @@ def read_schemes(case: Path) -> SchemeSettings:
         density_flux=r.word(
             "densityFlux", ("rusanov", "rusanovHydrostatic", "none"), "rusanovHydrostatic"
         ),
+        density_flux_coefficient=r.scalar("densityFluxCoefficient", 1.0, positive=True),
         viscosity=r.word("viscosity", ("morris",), "morris"),
     )
     r.finish()

@@ -33,7 +33,7 @@ class MorrisViscosity(NamedTuple):
 class RusanovFlux(NamedTuple):
     """Rusanov flux in the continuity equation of eq. (4) (Ferrari et al. 2009):
 
-        drho_i/dt += rho_i sum_j n_ij c_ij / rho_i (rho_j - rho_i) . grad_w_ij V_j
+        drho_i/dt += rho_i sum_j psi n_ij c_ij / rho_i (rho_j - rho_i) . grad_w_ij V_j
 
     with n_ij = (x_j - x_i) / r_ij (the direction that damps density differences:
     n_ij . grad_w_ij > 0) and c_ij = max(c_i, c_j).
@@ -46,10 +46,19 @@ class RusanovFlux(NamedTuple):
     gradient itself: at a still free surface the truncated kernel then feeds density into the
     surface layer and the pressure drifts up (17 % in 3 s in a 0.3 m tank). (g_x, g_y) = (0, 0)
     is the paper's flux.
+
+    `coefficient` psi multiplies the flux (psi = 1: eq. (4)). The Rusanov flux is the
+    delta-SPH diffusion of Molteni & Colagrossi (2009), 2 delta h c (rho_j - rho_i) x_ji .
+    grad_w_ij / r_ij^2, with delta h = r_ij / 2: about delta = 0.5 where delta-SPH takes 0.1.
+    Under gravity waves that damps the wave: in tutorials/waveChannel (H/dx 20, 1.75 Hz, the
+    five periods before t = 9 s) the height falls by 13 % a wavelength with psi = 1, 7.5 %
+    with 0.5 and 0.9 % with 0.1; without the flux (densityFlux none) the pressure noise grows
+    and the waves decay again (13 % at t = 15 s).
     """
 
     g_x: float
     g_y: float
+    coefficient: float = 1.0
 
 
 def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
@@ -91,6 +100,6 @@ def _density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_gra
         # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
         kappa = (rho_i + rho_j) / (c_i * c_i + c_j * c_j)
         drho = rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
-        return -max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
+        return -flux.coefficient * max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
 
     return rusanov

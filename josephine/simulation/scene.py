@@ -61,10 +61,11 @@ class Scene:
         if phys.mu > 0.0:
             viscosity = MorrisViscosity(phys.mu, VISCOUS_ETA2 * kernel.eps**2)
         flux = None
+        psi = s.schemes.density_flux_coefficient
         if s.schemes.density_flux == "rusanov":
-            flux = RusanovFlux(0.0, 0.0)
+            flux = RusanovFlux(0.0, 0.0, psi)
         elif s.schemes.density_flux == "rusanovHydrostatic":
-            flux = RusanovFlux(phys.gravity[0], phys.gravity[1])
+            flux = RusanovFlux(phys.gravity[0], phys.gravity[1], psi)
         walls = static_walls(
             [w.point for w in s.particles.walls], [w.normal for w in s.particles.walls]
         )

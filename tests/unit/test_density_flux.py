@@ -112,3 +112,32 @@ def test_pair_forces_are_antisymmetric():
     assert mass_rate == pytest.approx(
         0.0, abs=1e-12 * (m / zero_u[:, 4] * np.abs(dydt[:, 4])).sum()
     )
+
+
+def test_flux_coefficient_scales_the_flux():
+    """psi multiplies the Rusanov term and nothing else: with the velocity zero, drho/dt is the
+    flux alone, so psi = 0.1 gives exactly a tenth of psi = 1 (to round-off)."""
+    from test_rhs import no_walls, random_cloud
+
+    y, m, dx = random_cloud()
+    y[:, 2:4] = 0
+    eos = tait_eos(RHO0, 20.0)
+    rates = []
+    for psi in (1.0, 0.1):
+        sc = Scene(
+            dx,
+            gaussian_kernel(1.33 * dx),
+            eos,
+            (0.0, 0.0),
+            None,
+            RusanovFlux(0.0, 0.0, psi),
+            no_walls(),
+            (),
+        )
+        dydt = np.empty_like(y)
+        sc.derivative(y, m, 0.0, dydt)
+        rates.append(dydt[:, 4].copy())
+    assert np.abs(rates[0]).max() > 0
+    np.testing.assert_allclose(
+        rates[1], 0.1 * rates[0], rtol=1e-12, atol=1e-12 * np.abs(rates[0]).max()
+    )

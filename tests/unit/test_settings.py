@@ -143,6 +143,7 @@ def test_dambreak_tutorial(dambreak):
 
     assert s.schemes.kernel == "gaussian" and s.schemes.eps_over_dx == 1.33
     assert s.schemes.density_flux == "rusanovHydrostatic" and s.schemes.viscosity == "morris"
+    assert s.schemes.density_flux_coefficient == 1.0
     assert s.solution.integrator == "rk4" and s.solution.n_threads == 0
     assert s.solution.viscous_number == 0.125 and s.solution.force_number == 0.25
 
@@ -411,6 +412,20 @@ def test_bad_choice(tmp_path, relative, dicts, key, expected):
     case = make_case(tmp_path, **dicts)
     err = read_error(read_case, case)
     check_error(err, relative, line_of(case, relative, key), key, expected)
+
+
+def test_non_positive_density_flux_coefficient(tmp_path):
+    relative = "system/sphSchemes"
+    case = make_case(tmp_path, schemes={"densityFluxCoefficient": 0})
+    err = read_error(read_case, case)
+    check_error(
+        err,
+        relative,
+        line_of(case, relative, "densityFluxCoefficient"),
+        "densityFluxCoefficient",
+        "must be positive",
+        "found 0",
+    )
 
 
 @pytest.mark.parametrize(

@@ -81,3 +81,27 @@ def test_piston_velocity_and_acceleration_are_its_derivatives():
     assert motion.state(0.0) == (0.0, 0.0, 0.0)
     # the ramp starts with zero velocity: no impulsive start
     assert abs(motion.state(1e-4)[1]) < 1e-5
+
+
+def test_channel_analysis_window_and_too_short_records():
+    """analyse_channel takes the last `periods` periods of what it is given: a progressive
+    linear wave whose height drops from 0.04 to 0.03 m at t = 10 s is measured 0.04 m on the
+    records up to 9 s (josephineWaves -until 9) and 0.03 m on the whole; records shorter
+    than the periods asked for are refused."""
+    from josephine.analysis.channel import analyse_channel
+
+    f, depth = 1.5, 0.3
+    omega = 2 * math.pi * f
+    k = linear_wavenumber(omega, depth)
+    t = np.arange(0.0, 15.0, 0.01)
+    x = np.linspace(0.25, 2.75, 21)
+    height = np.where(t < 10.0, 0.04, 0.03)[:, None]
+    eta = 0.5 * height * np.cos(k * x[None] - omega * t[:, None])
+    common = dict(frequency=f, amplitude=0.01, depth=depth, zone_start=2.3, periods=5)
+    before = analyse_channel(t[t <= 9.0], eta[t <= 9.0], x, **common)
+    whole = analyse_channel(t, eta, x, **common)
+    assert before.height == pytest.approx(0.04, rel=2e-3)  # sampling at 0.01 s of 0.67 s
+    assert whole.height == pytest.approx(0.03, rel=2e-3)
+    assert before.wavelength == pytest.approx(2 * math.pi / k, rel=1e-6)
+    with pytest.raises(ValueError, match="less than the 5 wave periods"):
+        analyse_channel(t[:200], eta[:200], x, **common)

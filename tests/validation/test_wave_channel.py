@@ -1,6 +1,6 @@
 """The wave channel of the paper's section 4.2 at a coarse resolution: a regular wave from the
 piston, its wavelength against linear dispersion (../shared/refdata/FORMULAS.md section 1),
-its height against Biesel's transfer function (section 3.1) and the absorbing zone's
+its height and decay against Biesel's transfer function (section 3.1) and the absorbing zone's
 reflection by least squares over the gauges (Goda & Suzuki generalised, section 4)."""
 
 from pathlib import Path
@@ -22,6 +22,8 @@ def run_channel(tmp_path: Path, *, frequency: float, resolution: int, end_time: 
         "wavelength": float(out[1]),
         "linear": float(out[2]),
         "error_linear": float(out[4]) / 100,
+        "height_over_biesel": float(out[9]),
+        "decay_per_wavelength": float(out[10]) / 100,
         "reflection": float(out[12]),
     }
 
@@ -34,5 +36,12 @@ def test_wave_channel_coarse(tmp_path):
     # leaves room for the coarse 15-layer column on top of both.
     assert abs(r["error_linear"]) < 0.03, r
     # The absorbing zone reflects less than 5 % (the paper's figure for its zone); measured
-    # 0.022 here.
+    # 0.006 here.
     assert r["reflection"] < 0.05, r
+    # Linear theory: in an inviscid fluid the wave keeps the height Biesel's transfer function
+    # gives it. Measured here: decay 2.9 % a wavelength and 0.877 of Biesel's height two
+    # wavelengths out, with the tutorial's densityFluxCoefficient 0.1; the paper's flux
+    # (coefficient 1) gives 15.7 % and 0.730 on the same run. The bounds sit between the two,
+    # with room for the +-0.04 that the height moves between analysis windows.
+    assert r["decay_per_wavelength"] < 0.06, r
+    assert r["height_over_biesel"] > 0.8, r
