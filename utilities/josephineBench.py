@@ -53,7 +53,7 @@ import numpy as np
 from numba import njit
 
 from josephine.boundaries.ghosts import Ghosts, make_ghosts, reflect_at_walls
-from josephine.cli.args import ProgramArguments, run_program
+from josephine.cli.args import ProgramArguments, real_number, run_program, whole_number
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
@@ -501,16 +501,6 @@ def run_worker(spec: dict, threads: int, cache_dir: Path | None = None) -> dict:
 # -- the report --------------------------------------------------------------------------------
 
 
-def positive_int(value: str, option: str) -> int:
-    try:
-        n = int(value)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise JosephineError(f"option {option}: expected a positive integer, not '{value}'")
-    return n
-
-
 def cpu_name() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -752,16 +742,11 @@ def main() -> int:
     args.add_flag("-noC", help="Skip the C yardstick (no ratio)")
     args.add_flag("-noCompile", help="Skip the cold-cache compile and warm start-up runs")
     opts = args.parse()
-    nx, ny = (positive_int(v, "-size") for v in opts.size)
-    repeats = positive_int(opts.repeats, "-repeats")
-    try:
-        eps = float(opts.eps)
-    except ValueError:
-        eps = -1.0
-    if not eps > 0.0:
-        raise JosephineError(f"option -eps: expected a positive number, not '{opts.eps}'")
+    nx, ny = (whole_number(v, "-size") for v in opts.size)
+    repeats = whole_number(opts.repeats, "-repeats")
+    eps = real_number(opts.eps, "-eps", "a positive number", positive=True)
     available = numba.config.NUMBA_NUM_THREADS
-    threads = available if opts.threads is None else positive_int(opts.threads, "-threads")
+    threads = available if opts.threads is None else whole_number(opts.threads, "-threads")
     if threads > available:
         raise JosephineError(
             f"-threads {threads} exceeds NUMBA_NUM_THREADS = {available}: set NUMBA_NUM_THREADS"

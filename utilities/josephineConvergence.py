@@ -32,7 +32,7 @@ import numpy as np
 from josephine.analysis.cases import channel_of_case, dambreak_of_case
 from josephine.analysis.plots import figure, save_png
 from josephine.case.settings import read_case
-from josephine.cli.args import ProgramArguments, run_program
+from josephine.cli.args import ProgramArguments, run_program, whole_number
 from josephine.cli.log import Progress, banner, end_banner
 from josephine.errors import JosephineError
 from josephine.io.atomic import atomic_write_text
@@ -129,6 +129,7 @@ def main() -> int:
     args.add_option("-reference", metavar="FILE", help="dam break: the P1 reference (t*, p*)")
     args.add_option("-periods", metavar="N", help="wave periods analysed", default="5")
     opts = args.parse()
+    periods = whole_number(opts.periods, "-periods")
     words = re.split(r"[\s,()]+", opts.resolutions or "")
     resolutions = [int(w) for w in words if w.isdigit()]
     if len(resolutions) < 2 or len(resolutions) != len([w for w in words if w]):
@@ -155,7 +156,7 @@ def main() -> int:
         settings = read_case(case)
         n = len(read_particles(case / "0"))
         row = {"resolution": resolution, "dx": settings.particles.dx, "particles": n, "wall": wall}
-        row.update(errors_of(case, reference, int(opts.periods)))
+        row.update(errors_of(case, reference, periods))
         rows.append(row)
         print(
             f"resolution {resolution}: {n} particles, {wall:.1f} s; "

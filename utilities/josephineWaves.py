@@ -9,8 +9,7 @@ from __future__ import annotations
 from josephine.analysis.cases import channel_of_case, loads_of_case
 from josephine.analysis.channel import ChannelResult
 from josephine.case.settings import read_case
-from josephine.cli.args import ProgramArguments, run_program
-from josephine.errors import JosephineError
+from josephine.cli.args import ProgramArguments, real_number, run_program, whole_number
 
 
 def main() -> int:
@@ -24,21 +23,12 @@ def main() -> int:
     )
     args.add_flag("-row", help="print the table row only (for sweeps)")
     opts = args.parse()
-    if not opts.periods.isdigit() or int(opts.periods) < 1:
-        raise JosephineError(
-            f"option '-periods' expects a whole number of wave periods (1 or more), "
-            f"found '{opts.periods}'"
-        )
+    periods = whole_number(opts.periods, "-periods")
     until = None
     if opts.until is not None:
-        try:
-            until = float(opts.until)
-        except ValueError:
-            raise JosephineError(
-                f"option '-until' expects a time in seconds, found '{opts.until}'"
-            ) from None
+        until = real_number(opts.until, "-until", "a time in seconds")
     settings = read_case(opts.case)
-    result = channel_of_case(opts.case, settings, int(opts.periods), until)
+    result = channel_of_case(opts.case, settings, periods, until)
     if opts.row:
         print(result.row())
         return 0
@@ -50,7 +40,7 @@ def main() -> int:
         f"{result.reflection_gauges[1]:g} m (least squares, at their centre)"
     )
     if settings.particles.bodies:
-        name, x, loads = loads_of_case(opts.case, settings, int(opts.periods), until)
+        name, x, loads = loads_of_case(opts.case, settings, periods, until)
         print(f"loads ({name}) against eta at x = {x:g} m: {loads.report()}")
     return 0
 

@@ -30,6 +30,7 @@ from josephine.simulation.functionobjects import (
     make_function_objects,
 )
 from josephine.simulation.scene import Scene
+from josephine.simulation.schedule import TIME_TOLERANCE
 
 
 def _records(
@@ -37,14 +38,15 @@ def _records(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The rows of a function object's file, up to time `until` (all when None)."""
     t, values = collect_series(case, name, file_name)
+    span = ""
     if until is not None:
-        keep = t <= until * (1.0 + 1e-12)
+        keep = t <= until * (1.0 + TIME_TOLERANCE)
         t, values = t[keep], values[keep]
+        span = f" up to t = {until:g} s"
     if len(t) == 0:
         raise JosephineError(
-            f"the records of '{name}' hold no rows"
-            + (f" up to t = {until:g} s" if until is not None else "")
-            + ": run josephineSolver (or josephineProbes) first",
+            f"the records of '{name}' hold no rows{span}: run josephineSolver (or "
+            "josephineProbes) first",
             file=str(case / "postProcessing" / name),
         )
     return t, values

@@ -228,6 +228,28 @@ class ProgramArguments:
         return argparse.Namespace(**values)
 
 
+def whole_number(value: str, option: str, minimum: int = 1) -> int:
+    """The value of an option that takes a whole number of at least `minimum`; otherwise a
+    JosephineError naming the option and what it found."""
+    if not value.isdigit() or int(value) < minimum:
+        raise JosephineError(
+            f"option '{option}' expects a whole number ({minimum} or more), found '{value}'"
+        )
+    return int(value)
+
+
+def real_number(value: str, option: str, what: str = "a number", *, positive=False) -> float:
+    """The value of an option that takes a real number (`positive`: > 0); otherwise a
+    JosephineError naming the option, `what` it expects and what it found."""
+    try:
+        number = float(value)
+    except ValueError:
+        number = float("nan")
+    if not (number > 0.0 if positive else number == number):  # NaN fails both
+        raise JosephineError(f"option '{option}' expects {what}, found '{value}'")
+    return number
+
+
 def _location(err: JosephineError) -> str:
     """The ``file:line:col: `` prefix of ``str(err)``, or ''."""
     if err.file is None:

@@ -10,7 +10,7 @@ import textwrap
 
 import pytest
 
-from josephine.cli.args import ProgramArguments, run_program
+from josephine.cli.args import ProgramArguments, real_number, run_program, whole_number
 from josephine.cli.log import Progress, banner, end_banner
 from josephine.errors import JosephineError
 
@@ -253,3 +253,27 @@ def test_progress_tty_redraws_one_line():
     final = stream.getvalue().split("\r")[-1]
     assert final.startswith("[" + "#" * 20 + "] 100%") and final.endswith("\n")
     assert "\n" not in stream.getvalue()[:-1]
+
+
+def test_option_numbers():
+    """whole_number and real_number return the value or name the option and what it found."""
+    assert whole_number("5", "-periods") == 5 and real_number("8.5", "-until") == 8.5
+    assert real_number("0.01", "-eps", positive=True) == 0.01
+    for call, message in [
+        (
+            lambda: whole_number("0", "-periods"),
+            "'-periods' expects a whole number (1 or more), found '0'",
+        ),
+        (
+            lambda: whole_number("2.5", "-size"),
+            "'-size' expects a whole number (1 or more), found '2.5'",
+        ),
+        (
+            lambda: real_number("abc", "-until", "a time in seconds"),
+            "'-until' expects a time in seconds, found 'abc'",
+        ),
+        (lambda: real_number("nan", "-until"), "'-until' expects a number, found 'nan'"),
+        (lambda: real_number("-1", "-eps", "a positive number", positive=True), "found '-1'"),
+    ]:
+        with pytest.raises(JosephineError, match=re.escape(message)):
+            call()
