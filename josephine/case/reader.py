@@ -44,13 +44,24 @@ class DictReader:
     # -- errors -----------------------------------------------------------------------------
     def error(self, key: str | None, message: str) -> JosephineError:
         """An error about keyword `key` (at its line), or about the dictionary (at its
-        opening) when `key` is None; then a keyword of the dictionary that looks like a
-        misspelling of one looked for and not found is named too (`endTme` for `endTime`),
-        and the error is placed at its line."""
-        if key is None and (misspelt := self._misspelling()) is not None:
+        opening) when `key` is None.
+
+        A keyword of the dictionary that looks like a misspelling of one looked for and not
+        found (`endTme` for `endTime`) comes first, at its line: with a missing keyword it is
+        named too; any other error is replaced by it, since the default that stood in for the
+        misspelt keyword may be what made the value wrong (`writeContol runTime;` leaves
+        writeControl at timeStep, which then wants an integer writeInterval)."""
+        if (misspelt := self._misspelling()) is not None:
             found, meant = misspelt
-            message += f"; '{found}' is not a keyword here: did you mean '{meant}'?"
+            if key is None:
+                message += f"; '{found}' is not a keyword here: did you mean '{meant}'?"
+            else:
+                message = f"unknown keyword '{found}'; did you mean '{meant}'?"
             key = found
+        return self._error_at(key, message)
+
+    def _error_at(self, key: str | None, message: str) -> JosephineError:
+        """The error `message` at keyword `key`'s line, or at the dictionary's opening."""
         if key is not None and key in self.d:
             loc = self.d.location(key)
         else:
@@ -251,4 +262,4 @@ class DictReader:
                     if hint
                     else (f"; known keywords: {', '.join(known)}" if known else "")
                 )
-                raise self.error(key, f"unknown keyword '{key}'{extra}")
+                raise self._error_at(key, f"unknown keyword '{key}'{extra}")

@@ -617,6 +617,29 @@ def test_bad_function_object(tmp_path, change, key, expected):
     check_error(info.value, CD, line, key, expected, "functions/pr")
 
 
+@pytest.mark.parametrize(
+    "block",
+    [PROBES, {"type": "waveGauges", "x": [0.1]}, {"type": "vtk"}],
+    ids=["probes", "waveGauges", "vtk"],
+)
+def test_misspelt_optional_keyword_is_named_first(tmp_path, block):
+    """`writeContol runTime;` leaves writeControl at its default, timeStep, under which
+    writeInterval 0.001 is not a whole number of steps: the error names the misspelling with
+    its hint, at its line, not writeInterval."""
+    fo = {**block, "writeContol": "runTime", "writeInterval": 0.001}
+    case = make_case(tmp_path, control={**CONTROL, "functions": {"pr": fo}})
+    with pytest.raises(JosephineError) as info:
+        make_function_objects(read_control(case).functions, read_particles(case))
+    check_error(
+        info.value,
+        CD,
+        line_of(case, CD, "writeContol"),
+        "writeContol",
+        "unknown keyword 'writeContol'; did you mean 'writeControl'?",
+        "functions/pr",
+    )
+
+
 def test_error_location_through_macro_and_include(tmp_path):
     case = make_case(tmp_path)
     (case / "system/times").write_text("// included\n\nendTime  abc;\n")
