@@ -3,7 +3,9 @@ marker forcing each time directory holds (`<time>/bodies/<name>/`), with the cod
 solver's forces function object (`josephine.simulation.functionobjects.Forces`).
 
 Writes postProcessing/<name>/<firstSelectedTime>/force.dat and moment.dat, as the solver
-would have at those times.
+would have at those times, or force_<firstSelectedTime>.dat and moment_... there where the
+function object already has a record force.dat (the run's): a record is never overwritten
+(`josephine.io.functionobjectfiles`).
 """
 
 from __future__ import annotations

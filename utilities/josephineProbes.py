@@ -2,7 +2,9 @@
 over written times, with the same code the solver runs during a run
 (`josephine.simulation.functionobjects`).
 
-Writes postProcessing/<name>/<firstSelectedTime>/<field>, as the solver would have.
+Writes postProcessing/<name>/<firstSelectedTime>/<field>, as the solver would have, or
+<field>_<firstSelectedTime> there where the function object already has a record <field>
+(the run's): a record is never overwritten (`josephine.io.functionobjectfiles`).
 """
 
 from __future__ import annotations

@@ -15,6 +15,12 @@ file already exists (a rerun from the same time), it keeps its rows with times b
 the file is rewritten so atomically before appending. `collect_series` stitches the folders of
 successive restarts into one series.
 
+Post-processing over written times (josephineProbes, josephineForces) never replaces what a
+run recorded: where ``postProcessing/<name>/`` already holds ``<file>`` under any start time (the
+run's record, or an earlier program's where the run had none), it writes ``<file>_<time>``
+(``force_0.dat``, ``p_0.02``) in the folder of its first time, as OpenFOAM's postProcess does;
+`collect_series` reads ``<file>``, the record, only.
+
 Each row is written with a single ``os.write`` of the whole line, so a run that is killed leaves
 whole rows only (at worst one partial last line, which `read_column_file` drops).
 """
@@ -64,6 +70,10 @@ class ColumnFile:
     `header_lines` are written as ``# <line>``, then a ``#`` line with the column names
     (``Time`` first). If the file exists, rows at times from the start time on are dropped (see
     the module docstring); if rows are kept, the header must be the same as before.
+
+    With `beside_records` (post-processing over written times), the records ``<file_name>``
+    of the function object under any start time are left alone (`run_records`) and the table
+    is ``<file_name>_<start_time_name>`` instead (see the module docstring).
     """
 
     def __init__(
@@ -74,12 +84,20 @@ class ColumnFile:
         file_name: str,
         header_lines: list[str],
         column_names: list[str],
+        *,
+        beside_records: bool = False,
     ):
         self._fd: int | None = None
         start = parse_time_name(start_time_name)
         if start is None:
             raise ValueError(f"start time name {start_time_name!r} is not a number")
         self.path = Path(case) / "postProcessing" / name / start_time_name / file_name
+        self.run_records: list[Path] = []  # the records this table stands beside
+        if beside_records:
+            self.run_records = record_files(case, name, file_name)
+            if self.run_records:
+                stem, dot, extension = file_name.partition(".")
+                self.path = self.path.with_name(f"{stem}_{start_time_name}{dot}{extension}")
         self.columns = len(column_names)
         header = [f"# {line}".rstrip() for line in header_lines]
         header.append("#" + "Time".rjust(WIDTH - 1) + "".join(_field(n) for n in column_names))
@@ -178,30 +196,39 @@ def read_column_file(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
     return table[:, 0], table[:, 1:]
 
 
-def collect_series(case: Path, name: str, file_name: str) -> tuple[np.ndarray, np.ndarray]:
-    """Stitch ``postProcessing/<name>/*/<file_name>`` of successive restarts into one series.
-
-    Folders are taken in order of their start time; the rows of a later folder replace the
-    earlier rows at times from its start time on.
-    """
+def record_files(case: Path, name: str, file_name: str) -> list[Path]:
+    """The files ``postProcessing/<name>/<startTime>/<file_name>`` in order of their start
+    time: the record `collect_series` stitches."""
     base = Path(case) / "postProcessing" / name
     folders = sorted(
         (start, path)
         for path in (base.iterdir() if base.is_dir() else [])
         if (start := parse_time_name(path.name)) is not None and (path / file_name).is_file()
     )
-    if not folders:
+    return [folder / file_name for _, folder in folders]
+
+
+def collect_series(case: Path, name: str, file_name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Stitch ``postProcessing/<name>/*/<file_name>`` of successive restarts into one series.
+
+    Folders are taken in order of their start time; the rows of a later folder replace the
+    earlier rows at times from its start time on.
+    """
+    files = record_files(case, name, file_name)
+    if not files:
+        base = Path(case) / "postProcessing" / name
         raise JosephineError(f"no function-object output '{base}/<startTime>/{file_name}'")
     times, values = np.empty(0), None
-    for start, folder in folders:
-        t, v = read_column_file(folder / file_name)
+    for path in files:
+        start = parse_time_name(path.parent.name)
+        t, v = read_column_file(path)
         if values is None or len(times) == 0:
             times, values = t, v
             continue
         if len(t) and v.shape[1] != values.shape[1]:
             raise JosephineError(
                 f"{v.shape[1]} columns where the earlier output has {values.shape[1]}",
-                file=str(folder / file_name),
+                file=str(path),
             )
         keep = times < start - _tolerance(start)
         if len(t):

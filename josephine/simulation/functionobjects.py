@@ -3,7 +3,10 @@ runs, and what the post-processing programs do over written times with the same 
 
 Each type reads its own keywords (a Usage table in its docstring), executes on its own
 schedule (`execute(t, nb, scene, particles)` with the state at time t and its neighbourhood)
-and writes under postProcessing/<name>/<startTime>/ (the vtk type: under VTK/).
+and writes under postProcessing/<name>/<startTime>/ (the vtk type: under VTK/). The types that
+write tables (probes, waveGauges, forces) hold them in `files`; opened `beside_records`, by the
+post-processing programs, they leave the run's records alone
+(`josephine.io.functionobjectfiles`).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from josephine.boundaries.ghosts import Walls
 from josephine.boundaries.immersed import body_loads
 from josephine.case.reader import DictReader
 from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings, read_control
@@ -33,6 +37,8 @@ from josephine.simulation.scene import Scene
 from josephine.simulation.schedule import Schedule
 
 PROBE_FIELDS = {"p": (WP,), "rho": (WRHO,), "U": (WU, WV)}
+# a probe or gauge this far behind a wall (m) is on it, not behind it (rounding of its position)
+_ON_WALL = 1e-9
 
 
 def read_schedule(r: DictReader) -> Schedule:
@@ -71,11 +77,14 @@ class Probes:
         self.columns = np.array([c for f in self.fields for c in PROBE_FIELDS[f]], dtype=np.int64)
         self.files: dict[str, ColumnFile] = {}
 
-    def open(self, case: Path, start_time_name: str) -> None:
+    def open(self, case: Path, start_time_name: str, *, beside_records: bool = False) -> None:
         """Start the output files of a run that begins at `start_time_name`."""
         header, columns = probe_header(np.column_stack([self.points, np.zeros(len(self.points))]))
         self.files = {
-            f: ColumnFile(case, self.name, start_time_name, f, header, columns) for f in self.fields
+            f: ColumnFile(
+                case, self.name, start_time_name, f, header, columns, beside_records=beside_records
+            )
+            for f in self.fields
         }
 
     def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
@@ -121,14 +130,24 @@ class WaveGauges:
         self.schedule = read_schedule(r)
         r.finish()
         self.step = particles.dx / 4.0
-        self.file: ColumnFile | None = None
+        self.files: dict[str, ColumnFile] = {}
 
-    def open(self, case: Path, start_time_name: str) -> None:
+    def open(self, case: Path, start_time_name: str, *, beside_records: bool = False) -> None:
         """Start the output file of a run that begins at `start_time_name`."""
         header = [f"Gauge {k} x = {x:g}" for k, x in enumerate(self.x)]
         header.append(f"still water level {self.level:g} m; eta = surface height - level (m)")
         columns = [str(k) for k in range(len(self.x))]
-        self.file = ColumnFile(case, self.name, start_time_name, "eta", header, columns)
+        self.files = {
+            "eta": ColumnFile(
+                case,
+                self.name,
+                start_time_name,
+                "eta",
+                header,
+                columns,
+                beside_records=beside_records,
+            )
+        }
 
     def elevations(self, nb: Neighbourhood, scene: Scene) -> np.ndarray:
         top = nb.work[:, WY].max() + scene.kernel.cutoff
@@ -152,11 +171,11 @@ class WaveGauges:
         return eta
 
     def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
-        self.file.append(t, list(self.elevations(nb, scene)))
+        self.files["eta"].append(t, list(self.elevations(nb, scene)))
 
     def close(self) -> None:
-        if self.file is not None:
-            self.file.close()
+        for f in self.files.values():
+            f.close()
 
 
 class Forces:
@@ -194,7 +213,7 @@ class Forces:
         r.finish()
         self.files: dict[str, ColumnFile] = {}
 
-    def open(self, case: Path, start_time_name: str) -> None:
+    def open(self, case: Path, start_time_name: str, *, beside_records: bool = False) -> None:
         """Start the output files of a run that begins at `start_time_name`."""
         bodies = " ".join(self.bodies)
         self.files = {
@@ -205,6 +224,7 @@ class Forces:
                 f"{name}.dat",
                 [f"{title} of the fluid on ({bodies}), per metre of depth"],
                 ["total_x", "total_y", "total_z"],
+                beside_records=beside_records,
             )
             for name, title in (("force", "Force (N)"), ("moment", "Moment (N m)"))
         }
@@ -245,6 +265,37 @@ def make_function_objects(functions: list[FunctionObjectSettings], particles) ->
             )
         out.append(cls(fo, particles))
     return out
+
+
+def behind_walls(function_objects: list, walls: Walls, wall_names: tuple[str, ...]) -> list[str]:
+    """A warning for each probe and wave gauge of `function_objects` that lies behind one of
+    the `walls` (their state at the start), outside the fluid: it samples no water, so a probe
+    writes zeros and a gauge no surface. A gauge is behind a wall when its whole vertical is,
+    that is behind a vertical wall; a point on a wall is inside."""
+    warnings = []
+
+    def wall(w: int) -> str:
+        (px, py), (nx, ny) = walls.point[w], walls.normal[w]
+        return f"wall '{wall_names[w]}' (point ({px:g} {py:g}), normal ({nx:g} {ny:g}))"
+
+    for fo in function_objects:
+        if isinstance(fo, Probes):
+            distance = ((fo.points[:, None, :] - walls.point[None]) * walls.normal[None]).sum(2)
+            for k, w in zip(*np.nonzero(distance < -_ON_WALL), strict=True):
+                x, y = fo.points[k]
+                warnings.append(
+                    f"probe {k} ({x:g} {y:g}) of '{fo.name}' lies behind {wall(w)}, outside "
+                    "the fluid: it samples no water"
+                )
+        elif isinstance(fo, WaveGauges):
+            vertical = walls.normal[:, 1] == 0.0
+            distance = (fo.x[:, None] - walls.point[None, :, 0]) * walls.normal[None, :, 0]
+            for k, w in zip(*np.nonzero(vertical[None] & (distance < -_ON_WALL)), strict=True):
+                warnings.append(
+                    f"wave gauge {k} (x = {fo.x[k]:g}) of '{fo.name}' lies behind {wall(w)}, "
+                    "outside the fluid: it finds no surface"
+                )
+    return warnings
 
 
 def function_objects_of_type(settings, *type_names: str) -> list:

@@ -36,7 +36,7 @@ from josephine.simulation.checks import (
     name_offending,
     offending_particles,
 )
-from josephine.simulation.functionobjects import make_function_objects
+from josephine.simulation.functionobjects import behind_walls, make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
 from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
 
@@ -135,6 +135,9 @@ class Solver:
         )
         start_name = time_name(self.t, c.time_precision)
         self.function_objects = make_function_objects(c.functions, settings.particles)
+        walls = self.scene.walls_at(self.t)
+        for warning in behind_walls(self.function_objects, walls, self.scene.wall_names):
+            log(f"Warning: {warning}")
         for fo in self.function_objects:
             fo.open(settings.root, start_name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)

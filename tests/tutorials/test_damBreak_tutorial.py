@@ -64,7 +64,8 @@ def test_probes_utility_matches_the_run(tmp_path):
     run_program("josephineSolver", case)
     run_program("josephineProbes", case, "-time", "0.02:0.04")
     t_run, p_run = read_column_file(case / "postProcessing/wallPressure/0/p")
-    t_post, p_post = read_column_file(case / "postProcessing/wallPressure/0.02/p")
+    # beside the run's record, never over it (tests/tutorials/test_post_processing.py)
+    t_post, p_post = read_column_file(case / "postProcessing/wallPressure/0.02/p_0.02")
     assert len(t_post) == 2 and (p_post > 100.0).all()
     for t, row in zip(t_post, p_post, strict=True):
         k = np.argmin(np.abs(t_run - t))

@@ -33,8 +33,9 @@ def test_forces_during_the_run_and_afterwards(tmp_path):
     assert np.all(force[:, 2] == 0.0) and np.all(moment[:, :2] == 0.0)
 
     run_program("josephineForces", case, "-time", "0.3:0.6")
-    t_post, force_post = read_column_file(case / "postProcessing/plateForces/0.3/force.dat")
-    _, moment_post = read_column_file(case / "postProcessing/plateForces/0.3/moment.dat")
+    # beside the run's record, never over it (tests/tutorials/test_post_processing.py)
+    t_post, force_post = read_column_file(case / "postProcessing/plateForces/0.3/force_0.3.dat")
+    _, moment_post = read_column_file(case / "postProcessing/plateForces/0.3/moment_0.3.dat")
     assert len(t_post) == 2
     for time, row, mrow in zip(t_post, force_post, moment_post, strict=True):
         k = np.argmin(np.abs(t - time))

@@ -23,7 +23,8 @@ def test_gauges_during_the_run_and_afterwards(tmp_path):
     # near it, and nothing has reached the far end yet
     assert abs(eta[-1, 0]) > 5e-4 and np.abs(eta[-1, -5:]).max() < dx / 4
     run_program("josephineProbes", case, "-time", "0.3:0.6")
-    t_post, eta_post = read_column_file(case / "postProcessing/gauges/0.3/eta")
+    # beside the run's record, never over it (tests/tutorials/test_post_processing.py)
+    t_post, eta_post = read_column_file(case / "postProcessing/gauges/0.3/eta_0.3")
     for time, row in zip(t_post, eta_post, strict=True):
         k = np.argmin(np.abs(t - time))
         assert abs(t[k] - time) < 1e-12

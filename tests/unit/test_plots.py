@@ -83,7 +83,7 @@ def test_wave_gauges_against_linear_theory(tmp_path):
     omega, k, a = 2 * math.pi * 1.5, 2 * math.pi / 0.688, 0.0145
     for time in np.arange(0.0, 6.0 + 1e-9, 0.01):
         ramp = min(1.0, time / 2.0)
-        gauges.file.append(time, list(ramp * a * np.cos(k * gauges.x - omega * time)))
+        gauges.files["eta"].append(time, list(ramp * a * np.cos(k * gauges.x - omega * time)))
     gauges.close()
     run_program("josephinePlot", case)
     assert_not_blank(case / "postProcessing" / "gauges" / "eta.png")
