@@ -7,6 +7,7 @@ JosephineError naming the records when they cannot be analysed.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +21,10 @@ from josephine.analysis.dambreak import (
     score,
 )
 from josephine.analysis.plate import WaveLoads, wave_loads
-from josephine.case.settings import CaseSettings
+from josephine.analysis.waves import check_sampling
+from josephine.case.settings import CaseSettings, PistonSettings
 from josephine.errors import JosephineError
-from josephine.io.functionobjectfiles import collect_series
+from josephine.io.functionobjectfiles import collect_series, record_files
 from josephine.simulation.functionobjects import (
     Forces,
     WaveGauges,
@@ -34,9 +36,15 @@ from josephine.simulation.schedule import TIME_TOLERANCE
 
 
 def _records(
-    case: Path, name: str, file_name: str, until: float | None = None
+    case: Path,
+    name: str,
+    file_name: str,
+    period: tuple[float, str],
+    until: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The rows of a function object's file, up to time `until` (all when None)."""
+    """The rows of a function object's file, up to time `until` (all when None); an error
+    naming the files read unless they sample `period` (seconds, and what it is) often enough
+    (`waves.check_sampling`)."""
     t, values = collect_series(case, name, file_name)
     span = ""
     if until is not None:
@@ -49,7 +57,20 @@ def _records(
             "josephineProbes) first",
             file=str(case / "postProcessing" / name),
         )
+    try:
+        check_sampling(t, *period)
+    except ValueError as err:
+        files = " and ".join(str(p.relative_to(case)) for p in record_files(case, name, file_name))
+        raise JosephineError(
+            f"the record {files} is too coarse to analyse: {err} (functions/{name} in "
+            "system/controlDict)",
+            file=str(case / "system/controlDict"),
+        ) from None
     return t, values
+
+
+def _wave_period(piston: PistonSettings) -> tuple[float, str]:
+    return 1.0 / piston.frequency, "the wave period"
 
 
 def channel_of_case(
@@ -62,7 +83,7 @@ def channel_of_case(
     if piston is None:
         raise JosephineError("the case has no piston wall", file=str(case / "system/particleDict"))
     gauge = function_objects_of_type(settings, "waveGauges")[0]
-    t, eta = _records(case, gauge.name, "eta", until)
+    t, eta = _records(case, gauge.name, "eta", _wave_period(piston), until)
     scene = Scene.from_settings(settings)
     zone_start = scene.absorbing_zone.x_start if scene.absorbing_zone else max(gauge.x)
     for body in scene.bodies:  # incident and reflected waves are apart upstream of a body
@@ -107,8 +128,9 @@ def loads_of_case(
             f"no wave gauge within dx of the centre x = {centre:g} m of body '{body.name}'",
             file=where,
         )
-    t_eta, eta = _records(case, gauge.name, "eta", until)
-    t_f, f = _records(case, forces[0].name, "force.dat", until)
+    period = _wave_period(settings.particles.piston)
+    t_eta, eta = _records(case, gauge.name, "eta", period, until)
+    t_f, f = _records(case, forces[0].name, "force.dat", period, until)
     try:
         loads = wave_loads(
             t_eta, eta[:, k], t_f, f[:, :2], settings.particles.piston.frequency, periods
@@ -134,8 +156,8 @@ def dambreak_of_case(
     height = settings.particles.still_water_level
     fo = probes[0]
     k = int(np.argmin(np.abs(fo.points[:, 1] - P1_HEIGHT_OVER_H * height)))
-    t, p = _records(case, fo.name, "p")
     g = float(np.hypot(*settings.physical.gravity))
+    t, p = _records(case, fo.name, "p", (math.sqrt(height / g), "the time scale sqrt(H/g)"))
     t_star, p_star = nondimensional(t, p[:, k], height=height, rho0=settings.physical.rho0, g=g)
     t_ref, p_ref = load_reference(reference)
     own = score(t_ref, p_ref, t_ref, p_ref)

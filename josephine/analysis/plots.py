@@ -30,6 +30,7 @@ import numpy as np
 from josephine.analysis import dambreak
 from josephine.analysis.waves import (
     biesel_height_over_stroke,
+    check_sampling,
     harmonic,
     linear_wavenumber,
     whole_periods,
@@ -446,6 +447,7 @@ def plot_wave_theory(history: History, theory: WaveTheory, path: Path, case_name
         )
     note = ""
     try:
+        check_sampling(t, 1.0 / theory.frequency)
         window = whole_periods(t, theory.frequency, max(t[0], t[-1] - 5.0 / theory.frequency))
         z = harmonic(t[window], eta[window, g], theory.omega)
         mean = float(np.mean(eta[window, g]))
@@ -459,8 +461,8 @@ def plot_wave_theory(history: History, theory: WaveTheory, path: Path, case_name
             label=f"fitted sinusoid at f = {theory.frequency:g} Hz, "
             f"amplitude {abs(z) * 1e3:.3g} mm",
         )
-    except ValueError:
-        note = "record shorter than one wave period: no fit"
+    except ValueError as err:
+        note = f"no fit: {err}"
         window = None
     top.set_xlabel("t (s)")
     top.set_ylabel(r"$\eta$ (m)")

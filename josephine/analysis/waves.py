@@ -9,6 +9,7 @@
 | madsen_second_amplitude    | (H^2 / 32 h)(3 cosh kh / sinh^3 kh - 2 / m1) (Madsen 1971)      |
 | harmonic                   | least-squares A cos wt + B sin wt over whole periods            |
 | goda_suzuki                | incident and reflected amplitudes from two gauges (1976)        |
+| check_sampling             | a record must sample a period MIN_SAMPLES_PER_PERIOD times      |
 """
 
 from __future__ import annotations
@@ -18,6 +19,9 @@ import math
 import numpy as np
 
 G = 9.81
+# The fewest rows a period that a record needs for heights, phases and fits: fewer alias the
+# wave (a record every 0.5 s of a 2 Hz wave sees it at one phase and measures H near 0).
+MIN_SAMPLES_PER_PERIOD = 8
 
 
 def linear_wavenumber(omega: float, depth: float, g: float = G) -> float:
@@ -65,6 +69,19 @@ def madsen_second_amplitude(first_amplitude: float, omega: float, depth: float, 
     m1 = biesel_height_over_stroke(kh)
     height = m1 * 2.0 * first_amplitude
     return height**2 / (32.0 * depth) * (3.0 * math.cosh(kh) / math.sinh(kh) ** 3 - 2.0 / m1)
+
+
+def check_sampling(t: np.ndarray, period: float, what: str = "the wave period") -> None:
+    """ValueError unless the record times `t`, at their median spacing, sample `period` (s)
+    at least MIN_SAMPLES_PER_PERIOD times; the message says how often they do and the
+    writeInterval that would do."""
+    spacing = float(np.median(np.diff(t))) if len(t) > 1 else math.inf
+    if period < MIN_SAMPLES_PER_PERIOD * spacing:
+        raise ValueError(
+            f"{period / spacing:.2g} rows a period ({what} {period:.3g} s, rows every "
+            f"{spacing:g} s), fewer than {MIN_SAMPLES_PER_PERIOD}: record it with writeInterval "
+            f"{period / MIN_SAMPLES_PER_PERIOD:.3g} s or less"
+        )
 
 
 def whole_periods(t: np.ndarray, frequency: float, t_start: float) -> np.ndarray:

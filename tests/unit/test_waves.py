@@ -105,3 +105,35 @@ def test_channel_analysis_window_and_too_short_records():
     assert before.wavelength == pytest.approx(2 * math.pi / k, rel=1e-6)
     with pytest.raises(ValueError, match="less than the 5 wave periods"):
         analyse_channel(t[:200], eta[:200], x, **common)
+
+
+@pytest.mark.parametrize("interval, refused", [(0.01, False), (1 / 12, False), (0.5, True)])
+def test_josephine_waves_refuses_a_record_too_coarse_for_the_period(tmp_path, interval, refused):
+    """The waveChannel case at 1.5 Hz (period 0.667 s) with gauge records every `interval`:
+    every 0.01 s or 8 rows a period are analysed; every 0.5 s (what josephineProbes gives over
+    times written every 0.5 s), where the height comes out near zero, the analysis refuses,
+    naming the record read and the writeInterval needed."""
+    from casebuilder import copy_tutorial
+
+    from josephine.analysis.cases import channel_of_case
+    from josephine.case.settings import read_case
+    from josephine.errors import JosephineError
+    from josephine.io.functionobjectfiles import ColumnFile
+
+    case = copy_tutorial("waveChannel", tmp_path / "waveChannel")
+    omega, depth = 2 * math.pi * 1.5, 0.3
+    k = linear_wavenumber(omega, depth)
+    x = np.arange(0.25, 2.751, 0.125)
+    with ColumnFile(case, "gauges", "0", "eta", [], [str(i) for i in range(len(x))]) as gauges:
+        for t in np.arange(0.0, 15.0 - 1e-9, interval):
+            gauges.append(t, list(0.02 * np.cos(k * x - omega * t)))
+    settings = read_case(case)
+    if not refused:
+        assert channel_of_case(case, settings, 5).height == pytest.approx(0.04, rel=0.05)
+        return
+    with pytest.raises(JosephineError) as info:
+        channel_of_case(case, settings, 5)
+    message = str(info.value)
+    assert "the record postProcessing/gauges/0/eta is too coarse to analyse" in message
+    assert "1.3 rows a period (the wave period 0.667 s, rows every 0.5 s), fewer than 8" in message
+    assert "writeInterval 0.0833 s or less" in message and "functions/gauges" in message
