@@ -179,6 +179,20 @@ def test_dambreak_probes(dambreak):
         fo.close()
 
 
+def test_dambreak_probes_follow_the_tank(dambreak):
+    """The tutorial's probes are on the far wall at 0.16 m, 0.192 H and 0.2 H of the tank of
+    particleDict ($tank/d, $tank/H), not at a literal 3.22: a shorter, lower tank moves them."""
+    path = dambreak / PD
+    text = path.read_text()
+    for key, value in (("d", "2.5"), ("H", "0.5")):
+        text, n = re.subn(rf"(?m)^{key}(\s+)[^;]*;", rf"{key}\g<1>{value};", text)
+        assert n == 1
+    path.write_text(text)
+    (fo,) = make_function_objects(read_control(dambreak).functions, read_particles(dambreak))
+    fo.close()
+    np.testing.assert_allclose(fo.points, [[2.5, 0.16], [2.5, 0.096], [2.5, 0.1]], rtol=1e-15)
+
+
 def test_defaults(tmp_path):
     case = make_case(
         tmp_path,
