@@ -53,11 +53,12 @@ def test_restart_from_latest_time_is_bitwise(tmp_path):
 
 def test_probes_utility_matches_the_run(tmp_path):
     case = copy_damBreak(tmp_path / "damBreak", end_time=0.04)
-    # probes in the water, where the values are not trivially zero
+    # probes in the water, where the values are not trivially zero (one still reads the tank
+    # of particleDict: a tank nothing reads would be an unknown keyword)
     set_entry(
         case / "system/controlDict",
         "probeLocations",
-        "((0.3 0.1 0) (0 0.3 0) (1.1 0.5 0))",
+        '((0.3 0.1 0) (0 0.3 0) (1.1 #calc "$tank/H - 0.1" 0))',
         nested=True,
     )
     run_program("josephineParticles", case)
