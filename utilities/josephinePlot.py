@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import banner, end_banner
 from josephine.errors import JosephineError
@@ -127,11 +129,11 @@ def _wave_theory(settings):
 
 def render(opts) -> list:
     from josephine.analysis.render import RENDER_FIELDS, offscreen_problem, render_particles
-    from josephine.case.settings import read_particles as read_particle_settings
-    from josephine.case.settings import read_physical
+    from josephine.case.settings import read_case
     from josephine.io.particlefields import read_particles
     from josephine.io.timedirs import list_times, select_times
-    from josephine.physics.eos import pressure_of, tait_eos
+    from josephine.physics.eos import pressure_of
+    from josephine.simulation.scene import Scene
 
     if opts.render not in RENDER_FIELDS:
         raise JosephineError(f"-render '{opts.render}': the fields are {' '.join(RENDER_FIELDS)}")
@@ -142,17 +144,24 @@ def render(opts) -> list:
     problem = offscreen_problem()
     if problem is not None:
         raise JosephineError(problem)
-    physical = read_physical(opts.case)
-    eos = tait_eos(physical.rho0, physical.c0)
-    dx = read_particle_settings(opts.case).dx
+    scene = Scene.from_settings(read_case(opts.case))
+    closed = {b.name: b.closed for b in scene.bodies}
     title, values_of = RENDER_FIELDS[opts.render]
     written = []
     for t, folder in times:
         particles = read_particles(folder)
-        values = values_of(particles, pressure_of(eos, particles.y))
+        xy = particles.y[:, :2]
+        values = values_of(particles, pressure_of(scene.eos, particles.y))
+        walls, markers = scene.outline_at(t, xy)
+        outlines = {
+            name: np.vstack([x, x[:1]]) if closed[name] else x for name, x in markers.items()
+        }
         caption = f"{opts.case.resolve().name}   t = {t:.6g} s   {len(particles)} particles"
         path = opts.case / "plots" / f"{opts.render}_{folder.name}.png"
-        render_particles(path, particles.y[:, :2], values, title=title, caption=caption, dx=dx)
+        render_particles(
+            path, xy, values, title=title, caption=caption, dx=scene.dx, walls=walls,
+            bodies=outlines,
+        )  # fmt: skip
         written.append(path)
     return written
 

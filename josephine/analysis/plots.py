@@ -12,9 +12,10 @@ display needed), with reference data drawn over them where a case has some.
 |                                        | validation does (josephine.analysis.dambreak)       |
 | postProcessing/<name>/eta_theory.png   | a wave channel's gauges against linear theory: one  |
 |                                        | gauge in time with Biesel's amplitude and a fitted  |
-|                                        | sinusoid; along the channel, the envelope, the      |
-|                                        | first-harmonic amplitude and the last surface with  |
-|                                        | the sinusoid of the linear wavelength fitted to it  |
+|                                        | sinusoid; along the channel (two gauges or more),   |
+|                                        | the envelope, the first-harmonic amplitude and the  |
+|                                        | last surface with the sinusoid of the linear        |
+|                                        | wavelength fitted to it                             |
 """
 
 from __future__ import annotations
@@ -47,6 +48,11 @@ QUANTITIES = {
     "force.dat": "force per metre of depth (N/m)",
     "moment.dat": "moment per metre of depth (N m/m)",
 }
+# the forces function object's columns as a user reads them (josephine.simulation.functionobjects)
+LOAD_LABELS = {
+    "force.dat": {"total_x": "drag Fx (N/m)", "total_y": "lift Fy (N/m)"},
+    "moment.dat": {"total_z": "moment Mz (N m/m)"},
+}
 MAX_LEGEND = 10  # more curves than this are coloured along a colour bar instead
 
 _PROBE = re.compile(r"Probe (\d+) \(([^)]*)\)")
@@ -63,6 +69,7 @@ class History:
     values: np.ndarray  # (T, ncol)
     labels: list[str]  # one per column
     positions: list[tuple[float, ...] | None]  # a probe's (x y z) or a gauge's (x,) per column
+    header: list[str]  # the latest file's header lines, without their '#'
 
     @property
     def quantity(self) -> str:
@@ -105,9 +112,17 @@ def _columns(header: list[str], ncol: int) -> tuple[list[str], list]:
     return labels, positions
 
 
+def _out_of_plane(file: str, label: str) -> bool:
+    """Whether a column is a component that 2D runs leave zero: a vector's z, a moment's x
+    and y."""
+    if file == "moment.dat":
+        return label in ("total_x", "total_y")
+    return label.endswith(("z", "_z"))
+
+
 def function_histories(case: Path, only: str | None = None) -> list[History]:
     """Every history under postProcessing/ (or of the function object `only`), restarts
-    stitched together; z components that are zero throughout (2D) left out."""
+    stitched together; out-of-plane components that are zero throughout (2D) left out."""
     base = Path(case) / "postProcessing"
     names = sorted(p.name for p in base.iterdir() if p.is_dir()) if base.is_dir() else []
     if only is not None:
@@ -133,11 +148,12 @@ def function_histories(case: Path, only: str | None = None) -> list[History]:
             if len(t) == 0:
                 continue
             latest = [p / file for _, p in folders if (p / file).is_file()][-1]
-            labels, positions = _columns(_header(latest), values.shape[1])
+            header = _header(latest)
+            labels, positions = _columns(header, values.shape[1])
             keep = [
                 k
                 for k, label in enumerate(labels)
-                if not (label.endswith(("z", "_z")) and np.all(values[:, k] == 0.0))
+                if not (_out_of_plane(file, label) and np.all(values[:, k] == 0.0))
             ]
             out.append(
                 History(
@@ -145,8 +161,9 @@ def function_histories(case: Path, only: str | None = None) -> list[History]:
                     file,
                     t,
                     values[:, keep],
-                    [labels[k] for k in keep],
+                    [LOAD_LABELS.get(file, {}).get(labels[k], labels[k]) for k in keep],
                     [positions[k] for k in keep],
+                    header,
                 )
             )
     return out
@@ -256,9 +273,11 @@ def _plot_gauges(history: History, x: np.ndarray, path: Path, case_name: str) ->
 
 
 def _legend_title(history: History) -> str | None:
+    """What the legend's entries are: probes' positions, or the point a moment is about."""
     if history.positions and all(p is not None and len(p) > 1 for p in history.positions):
         return "probe (x, y) in m"
-    return None
+    centre = [line for line in history.header if line.startswith("Centre of rotation")]
+    return centre[0] if centre else None
 
 
 # ------------------------------------------------------------------------------------------
@@ -416,12 +435,16 @@ class WaveTheory:
 
 
 def plot_wave_theory(history: History, theory: WaveTheory, path: Path, case_name="") -> Path:
-    """Gauge records against linear theory (see the module docstring)."""
+    """Gauge records against linear theory (see the module docstring): one gauge in time and,
+    with two gauges or more, the surface along the channel (one gauge has no profile)."""
     x = np.array([p[0] if p is not None else math.nan for p in history.positions])
     t, eta = history.t, history.values
     wavelength = 2.0 * math.pi / theory.k
     a = theory.wave_amplitude
-    fig, (top, bottom) = figure(2, 3.6)
+    finite = np.isfinite(x)
+    along = finite.sum() >= 2
+    fig, axes = figure(2 if along else 1, 3.6)
+    top = axes[0]
     # -- one gauge in time: the one nearest two wavelengths from the piston, before the zone
     inside = x < (theory.zone[0] if theory.zone is not None else np.inf)
     candidates = np.flatnonzero(inside & np.isfinite(x)) if inside.any() else np.arange(len(x))
@@ -471,8 +494,10 @@ def plot_wave_theory(history: History, theory: WaveTheory, path: Path, case_name
         f"h = {theory.depth:g} m; linear L = {wavelength:.3g} m, Biesel H/2 = {a * 1e3:.3g} mm"
         + (f"\n{note}" if note else "")
     )
+    if not along:
+        return save_png(fig, path)
     # -- along the channel: envelope, first harmonic, last surface and the linear wave
-    finite = np.isfinite(x)
+    bottom = axes[1]
     if window is not None:
         tw, ew = t[window], eta[window]
         bottom.fill_between(

@@ -1,4 +1,6 @@
-"""Off-screen pictures of the particles of one time, coloured by a field (pyvista).
+"""Off-screen pictures of the particles of one time, coloured by a field: the particles drawn
+by pyvista (VTK, fast for millions), framed by matplotlib with axes in metres, the walls, the
+immersed bodies and a colour bar.
 
 VTK draws with OpenGL. Without a display (a server, CI) it needs EGL or OSMesa, which VTK's
 wheels load at run time: EGL from libEGL.so.1 with a vendor library (Mesa's libegl-mesa0 and
@@ -10,7 +12,6 @@ a few pixels in a child process and names what is missing.
 from __future__ import annotations
 
 import ctypes
-import io
 import os
 import subprocess
 import sys
@@ -19,19 +20,19 @@ from pathlib import Path
 import numpy as np
 
 from josephine.errors import JosephineError
-from josephine.io.atomic import atomic_write_bytes
 
-# field -> (legend title, values from (particles, pressure))
+# field -> (colour bar title: name and unit, values from (particles, pressure))
 RENDER_FIELDS = {
-    "U": ("U magnitude (m/s)", lambda p, pressure: np.hypot(p.y[:, 2], p.y[:, 3])),
-    "Ux": ("Ux (m/s)", lambda p, pressure: p.y[:, 2]),
-    "Uy": ("Uy (m/s)", lambda p, pressure: p.y[:, 3]),
-    "p": ("p (Pa)", lambda p, pressure: pressure),
-    "rho": ("rho (kg/m^3)", lambda p, pressure: p.y[:, 4]),
-    "m": ("m (kg/m)", lambda p, pressure: p.m),
-    "kind": ("kind", lambda p, pressure: p.kind.astype(float)),
-    "id": ("id", lambda p, pressure: p.id.astype(float)),
+    "U": ("speed |U| (m/s)", lambda p, pressure: np.hypot(p.y[:, 2], p.y[:, 3])),
+    "Ux": ("velocity Ux (m/s)", lambda p, pressure: p.y[:, 2]),
+    "Uy": ("velocity Uy (m/s)", lambda p, pressure: p.y[:, 3]),
+    "p": ("pressure p (Pa)", lambda p, pressure: pressure),
+    "rho": (r"density $\rho$ (kg/m$^3$)", lambda p, pressure: p.y[:, 4]),
+    "m": ("mass m per metre of depth (kg/m)", lambda p, pressure: p.m),
+    "kind": ("particle kind", lambda p, pressure: p.kind.astype(float)),
+    "id": ("particle id", lambda p, pressure: p.id.astype(float)),
 }
+COLOUR_MAP = "viridis"
 
 _WINDOW = "VTK_DEFAULT_OPENGL_WINDOW"
 _EGL, _OSMESA = "vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow"
@@ -138,65 +139,41 @@ def colour_range(values: np.ndarray) -> tuple[float, float]:
     return float(low), float(high)
 
 
-def render_particles(
-    path: Path,
-    xy: np.ndarray,
-    values: np.ndarray,
-    *,
-    title: str,
-    caption: str,
-    dx: float,
-    width: int = 1600,
-) -> Path:
-    """The particles at `xy` (N, 2) as discs of about the spacing `dx`, coloured by `values`,
-    seen from +z with a colour bar titled `title` and the text `caption`, as a PNG written
-    atomically. Call `offscreen_problem` first."""
-    import matplotlib.image
+def particle_image(
+    xy: np.ndarray, values: np.ndarray, clim: tuple[float, float], box, dx: float, pixels: int
+) -> np.ndarray:
+    """The particles at `xy` (N, 2) as flat discs of about the spacing `dx` coloured by
+    `values` over `clim` (viridis), seen from +z: an RGB image (H, W, 3) covering exactly the
+    box ((x0, y0), (x1, y1)) in metres, `pixels` along its longer side, white elsewhere.
+    Call `offscreen_problem` first."""
     import pyvista
 
-    lo, hi = xy.min(axis=0) - dx, xy.max(axis=0) + dx
-    span = hi - lo
-    bar, top = 150, 60  # pixels below the particles (colour bar) and above (caption)
-    height = int(np.clip(width * span[1] / span[0] + bar + top, 300, 1600))
-    view = height - bar - top
-    ppm = min(view / span[1], width / span[0])  # pixels per metre
-    total = height / (2.0 * ppm)  # half the window's height (m)
-    bottom_px = bar + (view - span[1] * ppm) / 2.0  # where lo[1] is drawn
-    centre_y = lo[1] + total - bottom_px / ppm
+    (x0, y0), (x1, y1) = box
+    span_x, span_y = x1 - x0, y1 - y0
+    scale = pixels / max(span_x, span_y)  # pixels per metre
+    width, height = max(1, round(span_x * scale)), max(1, round(span_y * scale))
     plotter = pyvista.Plotter(off_screen=True, window_size=(width, height))
     try:
         plotter.set_background("white")
         cloud = pyvista.PolyData(np.column_stack([xy, np.zeros(len(xy))]))
-        cloud.point_data[title] = values
+        cloud.point_data["values"] = values
         plotter.add_points(
             cloud,
-            scalars=title,
-            cmap="viridis",
-            clim=colour_range(values),
-            point_size=max(2.0, 1.15 * dx * ppm),
+            scalars="values",
+            cmap=COLOUR_MAP,
+            clim=clim,
+            point_size=max(2.0, 1.15 * dx * scale),
             render_points_as_spheres=True,
-            scalar_bar_args={
-                "title": title,
-                "color": "black",
-                "vertical": False,
-                "position_x": 0.25,
-                "position_y": 0.03,
-                "width": 0.5,
-                "height": 0.6 * bar / height,
-                "fmt": "%.4g",
-                "n_labels": 4,
-                "title_font_size": 16,
-                "label_font_size": 13,
-            },
+            lighting=False,  # flat discs: each particle's colour is the colour bar's
+            show_scalar_bar=False,
         )
-        plotter.add_text(caption, position="upper_left", font_size=11, color="black")
         camera = plotter.camera
-        centre = (lo[0] + span[0] / 2.0, centre_y, 0.0)
+        centre = (x0 + span_x / 2.0, y0 + span_y / 2.0, 0.0)
         camera.focal_point = centre
-        camera.position = (centre[0], centre[1], 10.0 * max(span))
+        camera.position = (centre[0], centre[1], 10.0 * max(span_x, span_y))
         camera.up = (0.0, 1.0, 0.0)
         camera.parallel_projection = True
-        camera.parallel_scale = total
+        camera.parallel_scale = span_y / 2.0  # half the window's height (m)
         plotter.renderer.ResetCameraClippingRange()
         image = plotter.screenshot(return_img=True)
     finally:
@@ -205,7 +182,86 @@ def render_particles(
         raise JosephineError(
             "the off-screen render came out blank (OpenGL drew nothing). " + INSTALL_HINT
         )
-    buffer = io.BytesIO()
-    matplotlib.image.imsave(buffer, image, format="png")
-    atomic_write_bytes(path, buffer.getvalue())
-    return path
+    return image
+
+
+def picture(
+    image: np.ndarray,
+    box,
+    clim: tuple[float, float],
+    *,
+    title: str,
+    caption: str,
+    walls: np.ndarray,
+    bodies: dict[str, np.ndarray],
+    extend: str = "neither",
+):
+    """The matplotlib figure of a render: `image` (from `particle_image`) placed on axes in
+    metres over `box`, the walls' segments (n, 2 ends, 2) in black, each body's outline
+    (name -> (M, 2) points in order) in red with its markers, a colour bar of `clim` with
+    rounded ticks titled `title` (the field's name and unit; `extend` marks values beyond
+    it), and `caption` above."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.figure import Figure
+
+    (x0, y0), (x1, y1) = box
+    aspect = (y1 - y0) / (x1 - x0)
+    # the axes about 12.5 in wide, 2 in for the caption, the x axis and the colour bar
+    height = float(np.clip(12.5 * aspect + 2.0, 3.0, 12.0))
+    fig = Figure(figsize=(14.0, height), dpi=150, layout="constrained")
+    ax = fig.subplots()
+    ax.imshow(image, extent=(x0, x1, y0, y1), origin="upper", interpolation="antialiased")
+    for k, (a, b) in enumerate(walls):
+        ax.plot(*np.transpose([a, b]), color="black", lw=2.5, label="walls" if k == 0 else None)
+    for name, outline in bodies.items():
+        ax.plot(*outline.T, color="tab:red", lw=2.0, marker="o", ms=2.5, label=f"body {name}")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(caption, loc="left", fontsize=10)
+    if len(walls) or bodies:
+        ax.legend(
+            loc="lower right",
+            bbox_to_anchor=(1.0, 1.0),
+            ncols=1 + len(bodies),
+            frameon=False,
+            fontsize=9,
+            borderaxespad=0.2,
+        )
+    mappable = ScalarMappable(Normalize(*clim), COLOUR_MAP)
+    fig.colorbar(mappable, ax=ax, orientation="horizontal", label=title, extend=extend, shrink=0.6)
+    return fig
+
+
+def render_particles(
+    path: Path,
+    xy: np.ndarray,
+    values: np.ndarray,
+    *,
+    title: str,
+    caption: str,
+    dx: float,
+    walls: np.ndarray,
+    bodies: dict[str, np.ndarray],
+    pixels: int = 2400,
+) -> Path:
+    """The particles at `xy` (N, 2) coloured by `values` with the walls and bodies (see
+    `picture`) over the particles' extent and 2 dx beyond, as a PNG written atomically.
+    Call `offscreen_problem` first."""
+    from josephine.analysis.plots import save_png
+
+    margin = 2.0 * dx
+    box = (xy.min(axis=0) - margin, xy.max(axis=0) + margin)
+    clim = colour_range(values)
+    below, above = bool((values < clim[0]).any()), bool((values > clim[1]).any())
+    extend = {(False, False): "neither", (True, False): "min", (False, True): "max"}.get(
+        (below, above), "both"
+    )
+    image = particle_image(xy, values, clim, box, dx, pixels)
+    fig = picture(
+        image, box, clim, title=title, caption=caption, walls=walls, bodies=bodies, extend=extend
+    )
+    return save_png(fig, path)

@@ -66,6 +66,7 @@ class ImmersedBody:
     velocity: np.ndarray  # (2,)
     angular_velocity: float
     weights: GaussianKernel  # transfer weights: cut-off R = transferRadius dx
+    closed: bool = False  # the markers go round the body (polygon, circle), not along a plate
     force: np.ndarray = field(init=False)
 
     def __post_init__(self):
@@ -105,17 +106,22 @@ def marker_points(b: BodySettings) -> np.ndarray:
     return np.concatenate(out)
 
 
+def body_origin(b: BodySettings) -> np.ndarray:
+    """A body's rotation centre and moment reference at t = 0: `origin`, or the centroid of
+    its markers."""
+    return np.array(b.origin, dtype=float) if b.origin is not None else marker_points(b).mean(0)
+
+
 def make_body(b: BodySettings, dx: float) -> ImmersedBody:
-    markers = marker_points(b)
-    origin = np.array(b.origin) if b.origin is not None else markers.mean(axis=0)
     radius = b.transfer_radius * dx
     return ImmersedBody(
         name=b.name,
-        markers=markers,
-        origin=origin,
+        markers=marker_points(b),
+        origin=body_origin(b),
         velocity=np.array(b.velocity, dtype=float),
         angular_velocity=b.angular_velocity,
         weights=gaussian_kernel(radius / CUTOFF_OVER_EPS, DIM),
+        closed=b.shape != "line",
     )
 
 

@@ -12,9 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
-from josephine.boundaries.immersed import body_loads
+from josephine.boundaries.immersed import body_loads, body_origin
 from josephine.case.reader import DictReader
-from josephine.case.settings import WRITE_CONTROLS, FunctionObjectSettings, read_control
+from josephine.case.settings import (
+    WRITE_CONTROLS,
+    BodySettings,
+    FunctionObjectSettings,
+    read_control,
+)
 from josephine.errors import JosephineError
 from josephine.io.functionobjectfiles import ColumnFile, probe_header
 from josephine.io.timedirs import parse_time_name, time_name
@@ -22,7 +27,6 @@ from josephine.io.vtk import (
     VTK_FIELDS,
     merge_collection,
     read_collection,
-    wall_segments,
     write_scene,
     write_vtp,
 )
@@ -192,21 +196,45 @@ class Forces:
         self.centre = None if cofr is None else np.array(cofr[:2])
         self.schedule = read_schedule(r)
         r.finish()
+        first = next(b for b in particles.bodies if b.name == self.bodies[0])
+        self.centre_text = self._centre_text(first)
         self.files: dict[str, ColumnFile] = {}
+
+    def _centre_text(self, first: BodySettings) -> str:
+        """moment.dat's header line saying about which point the moment is taken."""
+        if self.centre is not None:
+            return f"Centre of rotation (CofR): ({self.centre[0]:g} {self.centre[1]:g} 0) m"
+        x, y = body_origin(first)
+        moving = ", moving with it" if any(first.velocity) else ""
+        return (
+            f"Centre of rotation: ({x:g} {y:g} 0) m at t = 0, the origin of body "
+            f"'{first.name}' (no CofR given){moving}"
+        )
 
     def open(self, case: Path, start_time_name: str) -> None:
         """Start the output files of a run that begins at `start_time_name`."""
         bodies = " ".join(self.bodies)
+        headers = {
+            "force": [
+                f"Force of the fluid on ({bodies}), per metre of depth (N/m): "
+                "drag total_x, lift total_y"
+            ],
+            "moment": [
+                f"Moment of the fluid on ({bodies}), per metre of depth (N m/m), "
+                "counter-clockwise positive",
+                self.centre_text,
+            ],
+        }
         self.files = {
             name: ColumnFile(
                 case,
                 self.name,
                 start_time_name,
                 f"{name}.dat",
-                [f"{title} of the fluid on ({bodies}), per metre of depth"],
+                header,
                 ["total_x", "total_y", "total_z"],
             )
-            for name, title in (("force", "Force (N)"), ("moment", "Moment (N m)"))
+            for name, header in headers.items()
         }
 
     def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
@@ -318,15 +346,10 @@ class VTKOutput:
 
 
 def write_scene_vtp(folder, case_name, name, t, scene: Scene, particles) -> None:
-    """The walls at time t (across the particles' extent, 2 dx beyond) and the bodies'
-    markers with their forces (`ImmersedBody.force`) as ParaView data sets
-    (josephine.io.vtk)."""
-    xy = particles.y[:, :2]
-    margin = 2.0 * scene.dx
-    lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
-    walls = scene.walls_at(t)
-    segments = wall_segments(walls.point, walls.normal, lo, hi)
-    forcing = {b.name: (b.at(t)[0], b.force) for b in scene.bodies}
+    """The walls and the bodies' markers at time t (`Scene.outline_at`), the markers with
+    their forces (`ImmersedBody.force`), as ParaView data sets (josephine.io.vtk)."""
+    segments, markers = scene.outline_at(t, particles.y[:, :2])
+    forcing = {b.name: (markers[b.name], b.force) for b in scene.bodies}
     write_scene(folder, case_name, name, t, segments, forcing)
 
 

@@ -20,6 +20,7 @@ from josephine.boundaries.immersed import ImmersedBody, make_body
 from josephine.boundaries.piston import PistonMotion
 from josephine.case.settings import CaseSettings, PistonSettings
 from josephine.io.particlefields import read_body_forcing
+from josephine.io.vtk import wall_segments
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
 from josephine.particles.state import DIM
@@ -117,6 +118,16 @@ class Scene:
         velocity[index] = v * n
         acceleration[index] = a * n
         return Walls(point, self.walls.normal, velocity, acceleration)
+
+    def outline_at(self, t: float, xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """What pictures draw beside the particles at `xy` (N, 2) at time t: the walls (the
+        piston where it is then) as segments across the particles' extent and 2 dx beyond
+        (n_walls, 2 ends, 2), and each body's markers then (name -> (M, 2))."""
+        margin = 2.0 * self.dx
+        walls = self.walls_at(t)
+        lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
+        segments = wall_segments(walls.point, walls.normal, lo, hi)
+        return segments, {b.name: b.at(t)[0] for b in self.bodies}
 
     def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:
         """Ghosts of the state at time t and the cell-sorted work set of fluid and ghosts."""
