@@ -232,7 +232,7 @@ def plot_history(history: History, path: Path, case_name: str = "") -> Path:
         ax.set_ylabel(quantity)
         ax.grid(True, alpha=0.3)
         if len(columns) <= MAX_LEGEND:
-            ax.legend(fontsize=8, loc="best", title=_legend_title(history))
+            ax.legend(fontsize=8, title_fontsize=8, loc="best", title=_legend_title(history))
     if len(history.labels) > MAX_LEGEND:
         _colour_bar(fig, axes, history, list(range(len(history.labels))))
     axes[-1].set_xlabel("t (s)")

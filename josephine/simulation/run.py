@@ -36,6 +36,7 @@ from josephine.simulation.checks import (
     name_offending,
     offending_particles,
 )
+from josephine.simulation.compilewatch import CompileWatch
 from josephine.simulation.functionobjects import make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
 from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
@@ -212,6 +213,8 @@ class Solver:
         interactions = 0
         last_good = self.particles.y.copy()
         rk = self.integrator
+        compiling = CompileWatch(self.log)
+        compiling.install()
         try:
             while self.t < end * (1.0 - TIME_TOLERANCE):
                 step_wall = wallclock.perf_counter()
@@ -242,6 +245,7 @@ class Solver:
                 steps += 1
                 self.sort_by_cell()
                 elapsed = wallclock.perf_counter() - step_wall
+                compiling.report()
                 self.log(
                     f"Time = {self.t:.6g}\n"
                     f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
@@ -259,6 +263,7 @@ class Solver:
             nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
             self.run_function_objects(nb)
         finally:
+            compiling.remove()
             progress.close()
             for fo in self.function_objects:
                 fo.close()
