@@ -10,8 +10,9 @@ postProcessing/<name>/<file>.png, and where the case has a reference
 when the case has a piston (eta_theory.png).
 
 With -render FIELD: the particles of the selected times (the latest by default) coloured by
-FIELD (U: the speed, Ux, Uy, p, rho, m, kind, id), rendered off screen with pyvista, as
-plots/<FIELD>_<time>.png.
+FIELD (U: the speed, Ux, Uy, p, rho, m, kind, id), rendered off screen with pyvista, with the
+walls (the piston where it is then), the immersed bodies, axes in metres and a colour bar, as
+plots/<FIELD>_<time>.png (josephine.analysis.render).
 """
 
 from __future__ import annotations
