@@ -160,9 +160,16 @@ def render(opts) -> list:
         caption = f"{opts.case.resolve().name}   t = {t:.6g} s   {len(particles)} particles"
         path = opts.case / "plots" / f"{opts.render}_{folder.name}.png"
         render_particles(
-            path, xy, values, title=title, caption=caption, dx=scene.dx, walls=walls,
+            path,
+            xy,
+            values,
+            box=scene.view_box(xy),
+            title=title,
+            caption=caption,
+            dx=scene.dx,
+            walls=walls,
             bodies=outlines,
-        )  # fmt: skip
+        )
         written.append(path)
     return written
 

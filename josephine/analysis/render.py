@@ -241,6 +241,7 @@ def render_particles(
     xy: np.ndarray,
     values: np.ndarray,
     *,
+    box,
     title: str,
     caption: str,
     dx: float,
@@ -248,18 +249,14 @@ def render_particles(
     bodies: dict[str, np.ndarray],
     pixels: int = 2400,
 ) -> Path:
-    """The particles at `xy` (N, 2) coloured by `values` with the walls and bodies (see
-    `picture`) over the particles' extent and 2 dx beyond, as a PNG written atomically.
-    Call `offscreen_problem` first."""
+    """The particles at `xy` (N, 2), of spacing `dx`, coloured by `values`, with the walls
+    and bodies over `box` (see `picture`), as a PNG written atomically. Call
+    `offscreen_problem` first."""
     from josephine.analysis.plots import save_png
 
-    margin = 2.0 * dx
-    box = (xy.min(axis=0) - margin, xy.max(axis=0) + margin)
     clim = colour_range(values)
-    below, above = bool((values < clim[0]).any()), bool((values > clim[1]).any())
-    extend = {(False, False): "neither", (True, False): "min", (False, True): "max"}.get(
-        (below, above), "both"
-    )
+    below, above = (values < clim[0]).any(), (values > clim[1]).any()
+    extend = "both" if below and above else "min" if below else "max" if above else "neither"
     image = particle_image(xy, values, clim, box, dx, pixels)
     fig = picture(
         image, box, clim, title=title, caption=caption, walls=walls, bodies=bodies, extend=extend

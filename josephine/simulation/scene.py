@@ -119,14 +119,18 @@ class Scene:
         acceleration[index] = a * n
         return Walls(point, self.walls.normal, velocity, acceleration)
 
+    def view_box(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """What pictures show of the particles at `xy` (N, 2): their extent and 2 dx beyond,
+        as its corners (lo, hi)."""
+        margin = 2.0 * self.dx
+        return xy.min(axis=0) - margin, xy.max(axis=0) + margin
+
     def outline_at(self, t: float, xy: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """What pictures draw beside the particles at `xy` (N, 2) at time t: the walls (the
-        piston where it is then) as segments across the particles' extent and 2 dx beyond
-        (n_walls, 2 ends, 2), and each body's markers then (name -> (M, 2))."""
-        margin = 2.0 * self.dx
+        piston where it is then) as segments across the `view_box` (n_walls, 2 ends, 2), and
+        each body's markers then (name -> (M, 2))."""
         walls = self.walls_at(t)
-        lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
-        segments = wall_segments(walls.point, walls.normal, lo, hi)
+        segments = wall_segments(walls.point, walls.normal, *self.view_box(xy))
         return segments, {b.name: b.at(t)[0] for b in self.bodies}
 
     def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:

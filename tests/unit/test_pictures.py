@@ -91,9 +91,15 @@ def test_render_frame_has_metres_walls_bodies_and_a_rounded_colour_bar():
     plate = np.column_stack([np.linspace(1.2, 1.325, 11), np.full(11, 0.15)])
     clim = (87.83, 2406.2)  # percentiles are not round: the ticks must be
     fig = picture(
-        image, box, clim, title="pressure p (Pa)", caption="plateWave t = 0.3 s",
-        walls=walls, bodies={"plate": plate}, extend="both",
-    )  # fmt: skip
+        image,
+        box,
+        clim,
+        title="pressure p (Pa)",
+        caption="plateWave t = 0.3 s",
+        walls=walls,
+        bodies={"plate": plate},
+        extend="both",
+    )
     FigureCanvasAgg(fig).draw()
     ax, bar = fig.axes
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("x (m)", "y (m)")
