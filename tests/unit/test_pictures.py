@@ -158,7 +158,7 @@ def test_wave_theory_legends_list_what_is_drawn(tmp_path, monkeypatch):
     for fo in gauges.values():
         fo.open(case, "0")
         for t in np.arange(0.0, 4.0 + 1e-9, 0.01):
-            fo.file.append(t, list(min(1.0, t / 1.2) * a * np.cos(k * fo.x - omega * t)))
+            fo.files["eta"].append(t, list(min(1.0, t / 1.2) * a * np.cos(k * fo.x - omega * t)))
         fo.close()
     theory = plots.WaveTheory(1.75, 0.01, 0.25, 9.81, zone=(1.99, 2.5))
     figures = captured_figures(monkeypatch)
