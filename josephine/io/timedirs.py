@@ -41,6 +41,53 @@ def time_name(t: float, precision: int = 6) -> str:
     return f"{t:.{precision}g}"
 
 
+# Time names of 17 significant digits tell any two doubles apart (17 digits round-trip).
+MAX_TIME_PRECISION = 17
+
+
+class TimeNames:
+    """The folder names of a run's successive written times, from the start time on.
+
+    As OpenFOAM: when a time would take the name of the time written before it (two times
+    that round alike at the precision), the precision is raised until their names differ, for
+    this time and every later one, and the log says so. The precision starts at the one that
+    names the start time's folder (a restart from a folder named at a raised precision keeps
+    it), `precision` (timePrecision of controlDict) at least.
+    """
+
+    def __init__(self, precision: int, start_time: float, start_name: str, log=print):
+        self.log = log
+        self.precision = precision
+        self.last_time = start_time
+        self.last_name = start_name
+        raised = next(
+            (
+                p
+                for p in range(precision, MAX_TIME_PRECISION + 1)
+                if time_name(start_time, p) == start_name
+            ),
+            precision,  # a name of another form than time_name's, e.g. '0.10'
+        )
+        self._raise_to(raised, f"to name the start time {start_name}")
+
+    def _raise_to(self, precision: int, why: str) -> None:
+        if precision != self.precision:
+            self.log(f"Increased the timePrecision from {self.precision} to {precision} {why}")
+            self.precision = precision
+
+    def name(self, t: float) -> str:
+        """The folder name of time `t`, at or after the last named time."""
+        if t == self.last_time:
+            return self.last_name
+        precision = self.precision
+        while precision < MAX_TIME_PRECISION and time_name(t, precision) == self.last_name:
+            precision += 1
+        name = time_name(t, precision)
+        self._raise_to(precision, f"to distinguish between timeNames at time {name}")
+        self.last_time, self.last_name = t, name
+        return name
+
+
 def parse_time_name(name: str) -> float | None:
     """The time a folder name stands for, or None when it is not a plain number."""
     if not _NUMBER.match(name):

@@ -6,7 +6,9 @@
     particles re-sorted by cell, written times and log.
 
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
-writing the last good state as a time directory.
+writing the last good state as a time directory. An interrupted run (KeyboardInterrupt: Ctrl-C,
+or SIGTERM as the programs raise it) ends its log with the time it reached, the last written
+time and how to restart from it.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
-from josephine.io.timedirs import list_times, read_time_state, time_name
+from josephine.io.timedirs import TimeNames, list_times, read_time_state
 from josephine.io.vtk import write_vtp
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
@@ -38,7 +40,7 @@ from josephine.simulation.checks import (
 )
 from josephine.simulation.functionobjects import make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
-from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
+from josephine.simulation.schedule import TIME_TOLERANCE, Schedule, stretch_over_sliver
 
 # A particle found behind a wall by less than this many spacings is reflected back; deeper,
 # the run has blown up.
@@ -133,10 +135,11 @@ class Solver:
             viscous_number=settings.solution.viscous_number,
             force_number=settings.solution.force_number,
         )
-        start_name = time_name(self.t, c.time_precision)
+        self.start_name = folder.name
+        self.names = TimeNames(c.time_precision, self.t, folder.name, log)
         self.function_objects = make_function_objects(c.functions, settings.particles)
         for fo in self.function_objects:
-            fo.open(settings.root, start_name)
+            fo.open(settings.root, folder.name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)
         self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
         self.pairs = 0
@@ -171,13 +174,14 @@ class Solver:
                     keyword="deltaT",
                 )
         dt = min(dt, c.end_time - self.t)
-        for sched in [self.write_schedule] + [fo.schedule for fo in self.function_objects]:
+        schedules = [self.write_schedule] + [fo.schedule for fo in self.function_objects]
+        for sched in schedules:
             dt = sched.limit_step(self.t, dt)
-        return dt
+        return stretch_over_sliver(self.t, dt, c.end_time, schedules)
 
     def write(self) -> None:
         c = self.settings.control
-        name = time_name(self.t, c.time_precision)
+        name = self.names.name(self.t)
         folder = self.settings.root / name
         p = pressure_of(self.scene.eos, self.particles.y)
         write_particles(
@@ -258,6 +262,9 @@ class Solver:
             # the function objects sample the final time too
             nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
             self.run_function_objects(nb)
+        except KeyboardInterrupt:
+            self.log(self.interruption())
+            raise
         finally:
             progress.close()
             for fo in self.function_objects:
@@ -265,6 +272,18 @@ class Solver:
         wall = wallclock.perf_counter() - t0_wall
         return RunSummary(
             steps, self.t, wall, interactions + self.pairs, self.written, self.reflections
+        )
+
+    def interruption(self) -> str:
+        """The last words of an interrupted run: the time reached, the last written time and
+        how to restart from it."""
+        last = self.written[-1] if self.written else self.start_name
+        restart = "run josephineSolver again"
+        if self.settings.control.start_from != "latestTime":
+            restart = "set 'startFrom latestTime;' in system/controlDict and " + restart
+        return (
+            f"Interrupted at t = {self.t:.6g} s (step {self.step_index}). The last written "
+            f"time is {last} ('{last}/'). To restart from it, {restart}.\n"
         )
 
     def keep_inside_walls(self, t: float) -> str | None:
@@ -305,14 +324,13 @@ class Solver:
         )
         good = last_good.copy()
         self.particles.y = good
-        precision = self.settings.control.time_precision
-        name = time_name(t_good, precision)
         try:
-            if read_time_state(self.settings.root / name)[:2] != (t_good, self.step_index):
+            if t_good != self.names.last_time:  # not yet written (nor the start time)
                 self.write()
-            kept = f"The last good state (t = {t_good:.6g} s) is in '{name}/'"
+            kept = f"The last good state (t = {t_good:.6g} s) is in '{self.names.last_name}/'"
         except OSError as err:  # pragma: no cover - disk full, permissions
             kept = f"The last good state could not be written: {err}"
+        name = self.names.last_name
         ids = self.particles.id[bad]
         try:
             vtk = self.settings.root / "VTK"

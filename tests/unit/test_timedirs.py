@@ -2,10 +2,18 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from josephine.errors import JosephineError
-from josephine.io.timedirs import list_times, select_times, time_name, write_time_state
+from josephine.io.timedirs import (
+    TimeNames,
+    list_times,
+    select_times,
+    time_name,
+    write_time_state,
+)
 
 
 @pytest.mark.parametrize(
@@ -136,3 +144,33 @@ def test_write_time_state(tmp_path):
 def test_write_time_state_rejects_reserved_keyword(tmp_path):
     with pytest.raises(ValueError):
         write_time_state(tmp_path / "1", value=1, index=1, delta_t=1, extra={"value": 2})
+
+
+def test_time_names_of_times_that_round_alike_are_raised_apart():
+    log = []
+    names = TimeNames(6, 0.0, "0", log.append)
+    # the case: writeInterval 0.1, endTime 0.1000001
+    assert [names.name(t) for t in (0.1, 0.1000001, 0.2)] == ["0.1", "0.1000001", "0.2"]
+    assert names.precision == 7  # kept for every later time, as OpenFOAM does
+    assert log == [
+        "Increased the timePrecision from 6 to 7 to distinguish between timeNames at time 0.1000001"
+    ]
+    assert names.name(0.2) == "0.2"  # the same time keeps its name
+
+
+def test_time_names_tell_apart_neighbouring_doubles():
+    t = 0.1
+    later = math.nextafter(t, 1.0)
+    names = TimeNames(6, 0.0, "0", lambda message: None)
+    assert names.name(t) != names.name(later)
+    assert float(names.last_name) == later
+
+
+def test_time_names_start_at_the_precision_of_the_start_folder():
+    log = []
+    names = TimeNames(6, 0.1000001, "0.1000001", log.append)
+    assert names.precision == 7
+    assert log == ["Increased the timePrecision from 6 to 7 to name the start time 0.1000001"]
+    # at 6 digits 0.1000002 would be named 0.1, the folder of an earlier time
+    assert names.name(0.1000002) == "0.1000002"
+    assert TimeNames(6, 0.1, "0.10", log.append).precision == 6  # a name of another form
