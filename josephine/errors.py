@@ -1,4 +1,5 @@
-"""The one exception type for mistakes a user can fix (bad input, missing files).
+"""The one exception type for mistakes a user can fix (bad input, missing files), and
+`Terminated`, SIGTERM as an exception.
 
 Programs catch `JosephineError`, print its message and exit with status 1: a user never sees
 a traceback for bad input. Anything else that escapes is a bug in josephine.
@@ -46,3 +47,8 @@ class JosephineError(Exception):
         if self.keyword is not None and f"'{self.keyword}'" not in self.message:
             return f"{where}keyword '{self.keyword}': {self.message}"
         return f"{where}{self.message}"
+
+
+class Terminated(KeyboardInterrupt):
+    """The run was asked to stop by SIGTERM. The solver raises it between two steps as it
+    raises KeyboardInterrupt for Ctrl-C, so that both end the same way (exit status 143)."""

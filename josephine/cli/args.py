@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
 
-from josephine.errors import JosephineError
+from josephine.errors import JosephineError, Terminated
 
 _NAME = re.compile(r"-[A-Za-z][A-Za-z0-9]*\Z")
 _HELP_NAMES = ("-help", "--help", "-h")
@@ -268,9 +268,9 @@ def run_program(main: Callable[[], int | None], prog: str) -> NoReturn:
 
     A `JosephineError` (a mistake the user can fix) is printed as
     ``<prog>: error: <message>`` on stderr, without traceback, exit status 1. Ctrl-C prints
-    ``interrupted``, exit status 130. Output cut short by its reader (``| head -n 1``) ends
-    the program quietly with a shell's SIGPIPE status, 141. Any other exception is a bug and
-    propagates with its traceback.
+    ``interrupted``, exit status 130; a `Terminated` run (SIGTERM) ``terminated``, 143. Output
+    cut short by its reader (``| head -n 1``) ends the program quietly with a shell's SIGPIPE
+    status, 141. Any other exception is a bug and propagates with its traceback.
     """
     try:
         code = main()
@@ -278,10 +278,11 @@ def run_program(main: Callable[[], int | None], prog: str) -> NoReturn:
     except JosephineError as err:
         _print_error(prog, str(err), protect=_location(err))
         sys.exit(1)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as err:
         sys.stdout.flush()
-        print("interrupted", file=sys.stderr)
-        sys.exit(130)
+        terminated = isinstance(err, Terminated)
+        print("terminated" if terminated else "interrupted", file=sys.stderr)
+        sys.exit(143 if terminated else 130)
     except BrokenPipeError:
         # The interpreter flushes stdout at exit: point it at /dev/null so that this flush
         # does not fail again (the recipe of the Python documentation, module signal).

@@ -6,14 +6,16 @@
     particles re-sorted by cell, written times and log.
 
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
-writing the last good state as a time directory. An interrupted run (KeyboardInterrupt: Ctrl-C,
-or SIGTERM as the programs raise it) ends its log with the time it reached, the last written
-time and how to restart from it.
+writing the last good state as a time directory. Ctrl-C (SIGINT) and SIGTERM stop the run at
+the end of the step under way (`StopRequests`); its log then ends with the time it reached,
+the last written time and how to restart from it.
 """
 
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +26,7 @@ from josephine.boundaries.ghosts import reflect_at_walls
 from josephine.boundaries.immersed import enforce_no_slip
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
-from josephine.errors import JosephineError
+from josephine.errors import JosephineError, Terminated
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
@@ -94,6 +96,40 @@ def use_threads(n: int, log) -> None:
         )
     numba.set_num_threads(min(n, available) if n > 0 else available)
     log(f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all)")
+
+
+class StopRequests:
+    """Within `with`: SIGINT and SIGTERM held until `check` (called between two steps) raises
+    them as KeyboardInterrupt and `Terminated`. Raised where the signal lands, they could cut
+    a written time short, and inside numba's dispatcher they crash the interpreter (a
+    segmentation fault, seen with SIGTERM). A second signal before `check` raises at once (the
+    user insists). Outside the main thread, where Python delivers no signal, it does nothing.
+    """
+
+    SIGNALS = {signal.SIGINT: KeyboardInterrupt, signal.SIGTERM: Terminated}
+
+    def __init__(self):
+        self.pending: type[KeyboardInterrupt] | None = None
+        self.previous = {}
+
+    def __enter__(self) -> StopRequests:
+        if threading.current_thread() is threading.main_thread():
+            self.previous = {s: signal.signal(s, self._hold) for s in self.SIGNALS}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+
+    def _hold(self, signum, frame) -> None:
+        if self.pending is not None:
+            raise self.pending
+        self.pending = self.SIGNALS[signum]
+
+    def check(self) -> None:
+        """Raise the stop requested since the last check, if any."""
+        if self.pending is not None:
+            raise self.pending
 
 
 def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
@@ -216,59 +252,63 @@ class Solver:
         interactions = 0
         last_good = self.particles.y.copy()
         rk = self.integrator
-        try:
-            while self.t < end * (1.0 - TIME_TOLERANCE):
-                step_wall = wallclock.perf_counter()
-                interactions += self.pairs
-                self.pairs = 0
-                np.copyto(last_good, self.particles.y)
-                try:
-                    nb = self.derivative(self.particles.y, self.t, rk.first_stage)
-                except NeighbourSearchFailed as err:  # on the state at t itself
-                    raise self.unstable(last_good, str(err), last_good, self.t) from None
-                self.run_function_objects(nb)
-                self.dt = self.choose_dt(rk.first_stage)
-                try:
-                    rk.step(self.particles.y, self.t, self.dt, self.derivative)
-                except NeighbourSearchFailed as err:  # on a stage of the step
-                    raise self.unstable(last_good, str(err), rk.y_stage, self.t + self.dt) from None
-                for body in self.scene.bodies:
-                    enforce_no_slip(
-                        body, self.particles.y, self.particles.m, self.t + self.dt, self.dt
+        with StopRequests() as stops:
+            try:
+                while self.t < end * (1.0 - TIME_TOLERANCE):
+                    step_wall = wallclock.perf_counter()
+                    interactions += self.pairs
+                    self.pairs = 0
+                    np.copyto(last_good, self.particles.y)
+                    try:
+                        nb = self.derivative(self.particles.y, self.t, rk.first_stage)
+                    except NeighbourSearchFailed as err:  # on the state at t itself
+                        raise self.unstable(last_good, str(err), last_good, self.t) from None
+                    self.run_function_objects(nb)
+                    self.dt = self.choose_dt(rk.first_stage)
+                    try:
+                        rk.step(self.particles.y, self.t, self.dt, self.derivative)
+                    except NeighbourSearchFailed as err:  # on a stage of the step
+                        raise self.unstable(
+                            last_good, str(err), rk.y_stage, self.t + self.dt
+                        ) from None
+                    for body in self.scene.bodies:
+                        enforce_no_slip(
+                            body, self.particles.y, self.particles.m, self.t + self.dt, self.dt
+                        )
+                    problem = check_state(self.particles.y, self.scene)
+                    if problem is None:
+                        problem = self.keep_inside_walls(self.t + self.dt)
+                    if problem is not None:  # on the state the step reached
+                        raise self.unstable(last_good, problem, self.particles.y, self.t + self.dt)
+                    self.t += self.dt
+                    self.step_index += 1
+                    steps += 1
+                    self.sort_by_cell()
+                    elapsed = wallclock.perf_counter() - step_wall
+                    self.log(
+                        f"Time = {self.t:.6g}\n"
+                        f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
+                        f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
+                        f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s"
+                        + (f"  wallReflections = {self.reflections}" if self.reflections else "")
+                        + "\n"
                     )
-                problem = check_state(self.particles.y, self.scene)
-                if problem is None:
-                    problem = self.keep_inside_walls(self.t + self.dt)
-                if problem is not None:  # on the state the step reached
-                    raise self.unstable(last_good, problem, self.particles.y, self.t + self.dt)
-                self.t += self.dt
-                self.step_index += 1
-                steps += 1
-                self.sort_by_cell()
-                elapsed = wallclock.perf_counter() - step_wall
-                self.log(
-                    f"Time = {self.t:.6g}\n"
-                    f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
-                    f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
-                    f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s"
-                    + (f"  wallReflections = {self.reflections}" if self.reflections else "")
-                    + "\n"
-                )
-                if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
-                    1.0 - TIME_TOLERANCE
-                ):
-                    self.write()
-                progress.update(self.t)
-            # the function objects sample the final time too
-            nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
-            self.run_function_objects(nb)
-        except KeyboardInterrupt:
-            self.log(self.interruption())
-            raise
-        finally:
-            progress.close()
-            for fo in self.function_objects:
-                fo.close()
+                    if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
+                        1.0 - TIME_TOLERANCE
+                    ):
+                        self.write()
+                    progress.update(self.t)
+                    stops.check()
+                # the function objects sample the final time too
+                nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
+                self.run_function_objects(nb)
+            except KeyboardInterrupt:
+                self.log(self.interruption())
+                raise
+            finally:
+                progress.close()
+                for fo in self.function_objects:
+                    fo.close()
         wall = wallclock.perf_counter() - t0_wall
         return RunSummary(
             steps, self.t, wall, interactions + self.pairs, self.written, self.reflections

@@ -1,6 +1,7 @@
 """Nothing lost: josephineSolver killed with SIGKILL mid-way (no chance to clean up), then
 restarted with `startFrom latestTime`, ends bitwise where an uninterrupted run ends, and the
-probes' files continue across the restart as OpenFOAM's do."""
+probes' files continue across the restart as OpenFOAM's do. Interrupted (Ctrl-C, SIGTERM), it
+ends its log with the time reached, the last written time and how to restart."""
 
 import os
 import re
@@ -10,8 +11,9 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from casebuilder import copy_tutorial, run_program, set_entry
-from stability_runs import ONE_THREAD, Stopwatch
+from stability_runs import ONE_THREAD, Stopwatch, fresh, tank_case
 
 from josephine.io.fields import read_field
 from josephine.io.functionobjectfiles import collect_series, read_column_file
@@ -114,3 +116,53 @@ def test_killed_run_restarted_from_latest_time_matches_the_uninterrupted_run(tmp
             f"state max |difference| {max(differences.values()):g} (bitwise equal), "
             f"{len(t2)} probe rows after the restart equal, {len(t3)} stitched rows equal"
         )
+
+
+def interrupt_mid_way(case, signum):
+    """Start josephineSolver, send it `signum` once a time after 0 is complete and the log has
+    gone on past it; returns (exit status, log)."""
+    code = (
+        "import sys; sys.argv[0] = 'josephineSolver'; "
+        "import josephine.utilities.josephineSolver as m; m.entry()"
+    )
+    env = {**os.environ, **ONE_THREAD, "PYTHONUNBUFFERED": "1"}
+    with open(case / "log.killed", "w") as log:
+        process = subprocess.Popen(
+            [sys.executable, "-c", code, "-case", str(case)],
+            stdout=log,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
+        deadline = time.monotonic() + 120
+        while len(list_times(case)) < 2 or max(logged_times(case)) < 1.5 * list_times(case)[1][0]:
+            assert process.poll() is None, "the run ended before it could be interrupted"
+            assert time.monotonic() < deadline
+            time.sleep(0.005)
+        process.send_signal(signum)
+        status = process.wait(timeout=30)
+    return status, (case / "log.killed").read_text()
+
+
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_run_logs_the_time_reached_and_how_to_restart(tmp_path, signum, status):
+    case = fresh(
+        tank_case(
+            tmp_path / "tank",
+            width=0.4,
+            depth=0.2,
+            dx=0.02,
+            end_time=100.0,
+            c0=20.0,
+            control={"writeInterval": 0.05, "startFrom": "startTime"},
+        )
+    )
+    code, log = interrupt_mid_way(case, signum)
+    assert code == status
+    reached = logged_times(case)[-1]
+    last = list_times(case)[-1][1].name
+    assert 0.0 < float(last) < reached
+    assert log.rstrip().splitlines()[-1] == (
+        f"Interrupted at t = {reached:.6g} s (step {len(logged_times(case))}). The last written "
+        f"time is {last} ('{last}/'). To restart from it, set 'startFrom latestTime;' in "
+        "system/controlDict and run josephineSolver again."
+    )
