@@ -256,6 +256,7 @@ class PistonSettings:
     |             | second harmonic)                                          |          |
     | depth       | still-water depth h (m), for Madsen's correction          | highest  |
     |             |                                                           | surfaceLevel |
+    |             |                                                           | (or region top) |
     """
 
     amplitude: float
@@ -303,7 +304,12 @@ class RegionSettings:
     shape: str
     points: tuple[tuple[float, float], ...]  # box: (min, max); polygon: its vertices
     velocity: tuple[float, float]
-    surface_level: float  # hydrostatic pressure below this height
+    surface_level: float | None  # hydrostatic pressure below it; None: the free surface above
+
+    @property
+    def top(self) -> float:
+        """The region's highest point (m)."""
+        return max(y for _, y in self.points)
 
 
 @dataclass(frozen=True)
@@ -391,8 +397,13 @@ class ParticleSettings:
     |         |   type box; min (x y); max (x y);   or                        |          |
     |         |   type polygon; points ((x y) (x y) ...);                      |          |
     |         |   velocity (u v) [default (0 0)];                              |          |
-    |         |   surfaceLevel h [default: the region's top]: hydrostatic      |          |
-    |         |   pressure rho0 |g| (h - y) below it                           |          |
+    |         |   surfaceLevel h: hydrostatic pressure rho0 |g| (h - y) below  |          |
+    |         |   it. Default: h at each particle is the free surface above    |          |
+    |         |   it, the highest point of the fluid regions' outlines at its  |          |
+    |         |   x (a box's top, a polygon's upper edge). This assumes that   |          |
+    |         |   outline is the water surface and the pressure hydrostatic in |          |
+    |         |   each vertical: at rest for a flat surface; under a sloping   |          |
+    |         |   or wavy one the water starts at rest and moves off it        |          |
     | absorbingZone | see AbsorbingZoneSettings                               | none     |
     | bodies  | immersed bodies, `name { type line; ... }`: see BodySettings  | none     |
     """
@@ -405,7 +416,8 @@ class ParticleSettings:
 
     @property
     def still_water_level(self) -> float:
-        return max(r.surface_level for r in self.regions)
+        """The highest surfaceLevel, a region's top standing for one not given (m)."""
+        return max(r.top if r.surface_level is None else r.surface_level for r in self.regions)
 
     @property
     def piston(self) -> PistonSettings | None:
@@ -458,14 +470,12 @@ def read_particles(case: Path) -> ParticleSettings:
             if not (hi[0] > lo[0] and hi[1] > lo[1]):
                 raise sub.error("max", f"box '{name}': max {hi} must exceed min {lo}")
             points = (lo, hi)
-            top = hi[1]
         else:
             points = tuple(_plane(p, sub, "points") for p in sub.vectors("points"))
             if len(points) < 3:
                 raise sub.error("points", f"polygon '{name}' needs at least 3 points")
-            top = max(p[1] for p in points)
         velocity = _plane(sub.vector("velocity", (0.0, 0.0)), sub, "velocity")
-        level = sub.scalar("surfaceLevel", top)
+        level = sub.scalar("surfaceLevel", None)
         sub.finish()
         regions.append(RegionSettings(name, shape, points, velocity, level))
     if not regions:

@@ -164,7 +164,8 @@ def test_dambreak_tutorial(dambreak):
     (region,) = parts.regions
     assert region.name == "column" and region.shape == "box"
     assert region.points == ((0.0, 0.0), (1.2, 0.6))  # ($L $H 0)
-    assert region.velocity == (0.0, 0.0) and region.surface_level == 0.6
+    assert region.velocity == (0.0, 0.0) and region.surface_level is None  # the free surface
+    assert parts.still_water_level == 0.6  # the box top
 
 
 def test_dambreak_probes(dambreak):
@@ -203,7 +204,8 @@ def test_defaults(tmp_path):
     assert s.physical.gravity == (0.0, -9.81)
     assert s.particles.walls == ()
     (region,) = s.particles.regions
-    assert region.velocity == (0.0, 0.0) and region.surface_level == 0.2  # the box top
+    assert region.velocity == (0.0, 0.0) and region.surface_level is None
+    assert s.particles.still_water_level == 0.2  # the box top
 
 
 def test_timestep_write_interval_and_probe_defaults(tmp_path):
@@ -241,7 +243,8 @@ def test_walls_normalised_and_polygon(tmp_path):
     assert [w.normal for w in s.walls] == [(0.0, 1.0), (-0.6, 0.8)]
     (region,) = s.regions
     assert region.shape == "polygon" and len(region.points) == 3
-    assert region.velocity == (1.0, 0.0) and region.surface_level == 0.5  # highest vertex
+    assert region.velocity == (1.0, 0.0) and region.surface_level is None
+    assert s.still_water_level == region.top == 0.5  # the highest vertex
 
 
 # --------------------------------------------------------------------------------------------
