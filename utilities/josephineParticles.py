@@ -18,6 +18,7 @@ from josephine.cli.log import banner, end_banner
 from josephine.errors import JosephineError
 from josephine.io.particlefields import write_particles
 from josephine.particles.generate import generate_particles, inside_polygon, lattice_in_region
+from josephine.particles.memory import PARTICLES_BYTES, check_memory
 from josephine.physics.eos import pressure_of, tait_eos
 
 
@@ -32,6 +33,13 @@ def main() -> int:
     print(banner("josephineParticles", str(case)))
     particles_settings = read_particles(case)
     physical = read_physical(case)
+    check_memory(
+        particles_settings.regions,
+        particles_settings.dx,
+        PARTICLES_BYTES,
+        "josephineParticles",
+        case / "system" / "particleDict",
+    )
     check_regions(particles_settings, case / "system" / "particleDict")
     particles = generate_particles(particles_settings.regions, particles_settings.dx, physical)
     for region in particles_settings.regions:

@@ -32,6 +32,7 @@ from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
 from josephine.io.timedirs import TimeNames, list_times, read_time_state
 from josephine.io.vtk import write_vtp
+from josephine.particles.memory import SOLVER_BYTES, check_memory
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
 from josephine.simulation.checks import (
@@ -143,6 +144,9 @@ class Solver:
         self.settings = settings
         self.log = log
         self.progress_stream = progress_stream
+        parts = settings.particles
+        path = settings.root / "system" / "particleDict"
+        check_memory(parts.regions, parts.dx, SOLVER_BYTES, "josephineSolver", path)
         use_threads(settings.solution.n_threads, log)
         self.scene = Scene.from_settings(settings)
         c = settings.control

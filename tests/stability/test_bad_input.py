@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -31,6 +32,7 @@ from casebuilder import copy_tutorial, run_program, tank_walls, write_case
 from josephine.analysis.waves import linear_wavenumber
 from josephine.io.fields import read_field, write_field
 from josephine.io.functionobjectfiles import ColumnFile
+from josephine.particles.memory import PARTICLES_BYTES, SOLVER_BYTES
 
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1"}
 CD, PD, PP = "system/controlDict", "system/particleDict", "constant/physicalProperties"
@@ -480,3 +482,29 @@ def test_malformed_input_gives_a_clean_error(mistake, request, tmp_path):
         assert piece in message, message
     shown = message.replace(str(case) + "/", "")
     print(f"\n[bad input] {mistake.program}, {mistake.kind}: {shown}")
+
+
+@pytest.mark.parametrize(
+    "program, bytes_per_particle",
+    [("josephineParticles", PARTICLES_BYTES), ("josephineSolver", SOLVER_BYTES)],
+)
+def test_case_bigger_than_the_machine_is_refused_at_once(
+    program, bytes_per_particle, tank, tmp_path
+):
+    """The tank's water (0.2 m by 0.2 m) at dx = 1e-6 m: 4e10 particles, counted and refused
+    before any is made, with the count, the memory they need and the memory available."""
+    case = tmp_path / "case"
+    shutil.copytree(tank, case)
+    set_value(PD, "dx", "1e-6")(case)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    result = run(program, case)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
+    assert result.returncode == 1 and "Traceback" not in result.stderr, result.stderr
+    message = " ".join(result.stderr.split())
+    assert message.startswith(f"{program}: error: {case / PD}: the fluid regions make 4e+10 ")
+    needed = f"{4e10 * bytes_per_particle / 1e9:.3g} GB in {program}"
+    assert f"{needed} ({bytes_per_particle} bytes a particle) but " in message, message
+    assert re.search(r"but [\d.e+]+ GB is available \(MemAvailable", message), message
+    assert cpu < 1.0, f"{cpu:.2f} s of CPU time to refuse"
+    print(f"\n[bad input] {program} refused in {cpu:.2f} s of CPU time: {message}")
