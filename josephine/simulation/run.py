@@ -6,12 +6,16 @@
     particles re-sorted by cell, written times and log.
 
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
-writing the last good state as a time directory.
+writing the last good state as a time directory. Ctrl-C (SIGINT) and SIGTERM stop the run at
+the end of the step under way (`StopRequests`); its log then ends with the time it reached,
+the last written time and how to restart from it.
 """
 
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,12 +26,13 @@ from josephine.boundaries.ghosts import reflect_at_walls
 from josephine.boundaries.immersed import enforce_no_slip
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
-from josephine.errors import JosephineError
+from josephine.errors import JosephineError, Terminated
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
-from josephine.io.timedirs import list_times, read_time_state, time_name
+from josephine.io.timedirs import TimeNames, list_times, read_time_state
 from josephine.io.vtk import write_vtp
+from josephine.particles.memory import SOLVER_BYTES, check_memory
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
 from josephine.simulation.checks import (
@@ -39,7 +44,7 @@ from josephine.simulation.checks import (
 from josephine.simulation.compilewatch import CompileWatch
 from josephine.simulation.functionobjects import behind_walls, make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
-from josephine.simulation.schedule import TIME_TOLERANCE, Schedule
+from josephine.simulation.schedule import TIME_TOLERANCE, Schedule, stretch_over_sliver
 
 # A particle found behind a wall by less than this many spacings is reflected back; deeper,
 # the run has blown up.
@@ -95,6 +100,40 @@ def use_threads(n: int, log) -> None:
     log(f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all)")
 
 
+class StopRequests:
+    """Within `with`: SIGINT and SIGTERM held until `check` (called between two steps) raises
+    them as KeyboardInterrupt and `Terminated`. Raised where the signal lands, they could cut
+    a written time short, and inside numba's dispatcher they crash the interpreter (a
+    segmentation fault, seen with SIGTERM). A second signal before `check` raises at once (the
+    user insists). Outside the main thread, where Python delivers no signal, it does nothing.
+    """
+
+    SIGNALS = {signal.SIGINT: KeyboardInterrupt, signal.SIGTERM: Terminated}
+
+    def __init__(self):
+        self.pending: type[KeyboardInterrupt] | None = None
+        self.previous = {}
+
+    def __enter__(self) -> StopRequests:
+        if threading.current_thread() is threading.main_thread():
+            self.previous = {s: signal.signal(s, self._hold) for s in self.SIGNALS}
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+
+    def _hold(self, signum, frame) -> None:
+        if self.pending is not None:
+            raise self.pending
+        self.pending = self.SIGNALS[signum]
+
+    def check(self) -> None:
+        """Raise the stop requested since the last check, if any."""
+        if self.pending is not None:
+            raise self.pending
+
+
 def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
     """Run the case from its start time to endTime."""
     settings = read_case(case)
@@ -106,6 +145,9 @@ class Solver:
         self.settings = settings
         self.log = log
         self.progress_stream = progress_stream
+        parts = settings.particles
+        path = settings.root / "system" / "particleDict"
+        check_memory(parts.regions, parts.dx, SOLVER_BYTES, "josephineSolver", path)
         use_threads(settings.solution.n_threads, log)
         self.scene = Scene.from_settings(settings)
         c = settings.control
@@ -134,13 +176,14 @@ class Solver:
             viscous_number=settings.solution.viscous_number,
             force_number=settings.solution.force_number,
         )
-        start_name = time_name(self.t, c.time_precision)
+        self.start_name = folder.name
+        self.names = TimeNames(c.time_precision, self.t, folder.name, log)
         self.function_objects = make_function_objects(c.functions, settings.particles)
         walls = self.scene.walls_at(self.t)
         for warning in behind_walls(self.function_objects, walls, self.scene.wall_names):
             log(f"Warning: {warning}")
         for fo in self.function_objects:
-            fo.open(settings.root, start_name)
+            fo.open(settings.root, folder.name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)
         self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
         self.pairs = 0
@@ -175,13 +218,14 @@ class Solver:
                     keyword="deltaT",
                 )
         dt = min(dt, c.end_time - self.t)
-        for sched in [self.write_schedule] + [fo.schedule for fo in self.function_objects]:
+        schedules = [self.write_schedule] + [fo.schedule for fo in self.function_objects]
+        for sched in schedules:
             dt = sched.limit_step(self.t, dt)
-        return dt
+        return stretch_over_sliver(self.t, dt, c.end_time, schedules)
 
     def write(self) -> None:
         c = self.settings.control
-        name = time_name(self.t, c.time_precision)
+        name = self.names.name(self.t)
         folder = self.settings.root / name
         p = pressure_of(self.scene.eos, self.particles.y)
         write_particles(
@@ -215,64 +259,87 @@ class Solver:
         steps = 0
         interactions = 0
         last_good = self.particles.y.copy()
-        rk = self.integrator
         compiling = CompileWatch(self.log)
         compiling.install()
-        try:
-            while self.t < end * (1.0 - TIME_TOLERANCE):
-                step_wall = wallclock.perf_counter()
-                interactions += self.pairs
-                self.pairs = 0
-                np.copyto(last_good, self.particles.y)
-                try:
-                    nb = self.derivative(self.particles.y, self.t, rk.first_stage)
-                except NeighbourSearchFailed as err:  # on the state at t itself
-                    raise self.unstable(last_good, str(err), last_good, self.t) from None
-                self.run_function_objects(nb)
-                self.dt = self.choose_dt(rk.first_stage)
-                try:
-                    rk.step(self.particles.y, self.t, self.dt, self.derivative)
-                except NeighbourSearchFailed as err:  # on a stage of the step
-                    raise self.unstable(last_good, str(err), rk.y_stage, self.t + self.dt) from None
-                for body in self.scene.bodies:
-                    enforce_no_slip(
-                        body, self.particles.y, self.particles.m, self.t + self.dt, self.dt
+        with StopRequests() as stops:
+            try:
+                while self.t < end * (1.0 - TIME_TOLERANCE):
+                    step_wall = wallclock.perf_counter()
+                    interactions += self.pairs
+                    self.pairs = 0
+                    self.advance(last_good)
+                    steps += 1
+                    elapsed = wallclock.perf_counter() - step_wall
+                    compiling.report()
+                    self.log(
+                        f"Time = {self.t:.6g}\n"
+                        f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
+                        f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
+                        f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s"
+                        + (f"  wallReflections = {self.reflections}" if self.reflections else "")
+                        + "\n"
                     )
-                problem = check_state(self.particles.y, self.scene)
-                if problem is None:
-                    problem = self.keep_inside_walls(self.t + self.dt)
-                if problem is not None:  # on the state the step reached
-                    raise self.unstable(last_good, problem, self.particles.y, self.t + self.dt)
-                self.t += self.dt
-                self.step_index += 1
-                steps += 1
-                self.sort_by_cell()
-                elapsed = wallclock.perf_counter() - step_wall
-                compiling.report()
-                self.log(
-                    f"Time = {self.t:.6g}\n"
-                    f"step = {self.step_index}  deltaT = {self.dt:.4g}  particles = {n}  "
-                    f"interactions/s = {self.pairs / max(elapsed, 1e-12):.3g}  "
-                    f"ExecutionTime = {wallclock.perf_counter() - t0_wall:.2f} s"
-                    + (f"  wallReflections = {self.reflections}" if self.reflections else "")
-                    + "\n"
-                )
-                if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
-                    1.0 - TIME_TOLERANCE
-                ):
-                    self.write()
-                progress.update(self.t)
-            # the function objects sample the final time too
-            nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
-            self.run_function_objects(nb)
-        finally:
-            compiling.remove()
-            progress.close()
-            for fo in self.function_objects:
-                fo.close()
+                    if self.write_schedule.due(self.t, self.step_index) or self.t >= end * (
+                        1.0 - TIME_TOLERANCE
+                    ):
+                        self.write()
+                    progress.update(self.t)
+                    stops.check()
+                # the function objects sample the final time too
+                nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
+                self.run_function_objects(nb)
+            except KeyboardInterrupt:
+                self.log(self.interruption())
+                raise
+            finally:
+                compiling.remove()
+                progress.close()
+                for fo in self.function_objects:
+                    fo.close()
         wall = wallclock.perf_counter() - t0_wall
         return RunSummary(
             steps, self.t, wall, interactions + self.pairs, self.written, self.reflections
+        )
+
+    def advance(self, last_good: np.ndarray) -> None:
+        """One step from the current time: right-hand side at t (its neighbourhood serves the
+        function objects), time step, Runge-Kutta stages, immersed-boundary forcing, checks,
+        particles re-sorted by cell. `last_good` receives the state at t, which a blow-up
+        writes before it stops the run."""
+        rk = self.integrator
+        np.copyto(last_good, self.particles.y)
+        try:
+            nb = self.derivative(self.particles.y, self.t, rk.first_stage)
+        except NeighbourSearchFailed as err:  # on the state at t itself
+            raise self.unstable(last_good, str(err), last_good, self.t) from None
+        self.run_function_objects(nb)
+        self.dt = self.choose_dt(rk.first_stage)
+        t_next = self.t + self.dt
+        try:
+            rk.step(self.particles.y, self.t, self.dt, self.derivative)
+        except NeighbourSearchFailed as err:  # on a stage of the step
+            raise self.unstable(last_good, str(err), rk.y_stage, t_next) from None
+        for body in self.scene.bodies:
+            enforce_no_slip(body, self.particles.y, self.particles.m, t_next, self.dt)
+        problem = check_state(self.particles.y, self.scene)
+        if problem is None:
+            problem = self.keep_inside_walls(t_next)
+        if problem is not None:  # on the state the step reached
+            raise self.unstable(last_good, problem, self.particles.y, t_next)
+        self.t = t_next
+        self.step_index += 1
+        self.sort_by_cell()
+
+    def interruption(self) -> str:
+        """The last words of an interrupted run: the time reached, the last written time and
+        how to restart from it."""
+        last = self.written[-1] if self.written else self.start_name
+        restart = "run josephineSolver again"
+        if self.settings.control.start_from != "latestTime":
+            restart = "set 'startFrom latestTime;' in system/controlDict and " + restart
+        return (
+            f"Interrupted at t = {self.t:.6g} s (step {self.step_index}). The last written "
+            f"time is {last} ('{last}/'). To restart from it, {restart}.\n"
         )
 
     def keep_inside_walls(self, t: float) -> str | None:
@@ -313,14 +380,13 @@ class Solver:
         )
         good = last_good.copy()
         self.particles.y = good
-        precision = self.settings.control.time_precision
-        name = time_name(t_good, precision)
         try:
-            if read_time_state(self.settings.root / name)[:2] != (t_good, self.step_index):
+            if t_good != self.names.last_time:  # not yet written (nor the start time)
                 self.write()
-            kept = f"The last good state (t = {t_good:.6g} s) is in '{name}/'"
+            kept = f"The last good state (t = {t_good:.6g} s) is in '{self.names.last_name}/'"
         except OSError as err:  # pragma: no cover - disk full, permissions
             kept = f"The last good state could not be written: {err}"
+        name = self.names.last_name
         ids = self.particles.id[bad]
         try:
             vtk = self.settings.root / "VTK"
