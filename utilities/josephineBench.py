@@ -53,6 +53,7 @@ import numpy as np
 from numba import njit
 
 from josephine.boundaries.ghosts import Ghosts, make_ghosts, reflect_at_walls
+from josephine.case.settings import PhysicalSettings, SchemeSettings
 from josephine.cli.args import ProgramArguments, real_number, run_program, whole_number
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
@@ -63,9 +64,10 @@ from josephine.neighbours.celllist import build_neighbourhood
 from josephine.particles.state import N_STATE, RHO, Particles, U, V, X, Y
 from josephine.physics.eos import TaitEOS, pressure_of, tait_eos
 from josephine.physics.rhs import evaluate_rhs
+from josephine.physics.schemes import SCHEMES, VISCOUS_ETA2
 from josephine.physics.terms import MorrisViscosity, RusanovFlux
 from josephine.simulation.checks import check_state
-from josephine.simulation.scene import VISCOUS_ETA2, Scene, static_walls
+from josephine.simulation.scene import Scene, static_walls
 
 # The yardstick's problem (rhs_reference.c).
 RHO0, C0, MU, G = 1000.0, 20.0, 1.0e-3, 9.81
@@ -174,11 +176,16 @@ def neighbourhood(problem: Problem):
     return nb
 
 
-def evaluate(problem: Problem, nb, dydt: np.ndarray, viscosity="scene", density_flux="scene"):
-    """One right-hand side; the terms default to the problem's. Returns the pair count."""
+def evaluate(
+    problem: Problem, nb, dydt: np.ndarray, viscosity="scene", density_flux="scene", shifting=None
+):
+    """One right-hand side; the terms default to the problem's (no shifting). Returns the
+    pair count."""
     viscosity = problem.viscosity if viscosity == "scene" else viscosity
     density_flux = problem.density_flux if density_flux == "scene" else density_flux
-    return evaluate_rhs(nb, problem.kernel, problem.gravity, viscosity, density_flux, dydt)
+    return evaluate_rhs(
+        nb, problem.kernel, problem.gravity, viscosity, density_flux, shifting, dydt
+    )
 
 
 def interactions(problem: Problem) -> int:
@@ -353,7 +360,9 @@ class SteppedCase:
         t2 = clock()
         if not ok:
             raise JosephineError("the benchmark's dam break became unstable")
-        self.pairs += evaluate_rhs(nb, s.kernel, s.gravity, s.viscosity, s.density_flux, dydt)
+        self.pairs += evaluate_rhs(
+            nb, s.kernel, s.gravity, s.viscosity, s.density_flux, s.shifting, dydt
+        )
         t3 = clock()
         self.seconds["ghosts"] += t1 - t0
         self.seconds["cell list"] += t2 - t1
@@ -583,31 +592,42 @@ def section_rhs(problem: Problem, nx, ny, eps, repeats, threads, exe) -> None:
 
 def section_absent_terms(problem: Problem, repeats: int) -> None:
     visc, flux = problem.viscosity, problem.density_flux
+    dx = math.sqrt(problem.m[0] / RHO0)  # m = rho0 dx^2
+    schemes = SchemeSettings("gaussian", 1.33, "rusanov", 1.0, "artificial", 0.02, "deltaPlus")
+    physical = PhysicalSettings(RHO0, 0.0, C0, (0.0, -G))
+    artificial = SCHEMES["viscosity"]["artificial"](schemes, physical, problem.kernel, dx)
+    shifting = SCHEMES["shifting"]["deltaPlus"](schemes, physical, problem.kernel, dx)
     variants = [
-        ("Morris", "Rusanov", visc, flux),
-        ("Morris, mu = 0", "Rusanov", MorrisViscosity(0.0, visc.eta2), flux),
-        ("None", "Rusanov", None, flux),
-        ("Morris", "None", visc, None),
-        ("None", "None", None, None),
+        ("Morris", "Rusanov", "None", visc, flux, None),
+        ("Morris, mu = 0", "Rusanov", "None", MorrisViscosity(0.0, visc.eta2), flux, None),
+        ("None", "Rusanov", "None", None, flux, None),
+        ("Morris", "None", "None", visc, None, None),
+        ("None", "None", "None", None, None, None),
+        ("Artificial", "Rusanov", "None", artificial, flux, None),
+        ("Morris", "Rusanov", "deltaPlus", visc, flux, shifting),
+        ("Artificial", "Rusanov", "deltaPlus", artificial, flux, shifting),
     ]
     nb = neighbourhood(problem)
     dydt = np.empty_like(problem.y)
     times = [[] for _ in variants]
-    for _, _, v, f in variants:  # warm-up: compile or load each specialisation
-        evaluate(problem, nb, dydt, v, f)
+    for *_, v, f, sh in variants:  # warm-up: compile or load each specialisation
+        evaluate(problem, nb, dydt, v, f, sh)
     for _ in range(repeats):  # round robin, so that load changes hit all alike
-        for k, (_, _, v, f) in enumerate(variants):
+        for k, (*_, v, f, sh) in enumerate(variants):
             t0 = time.perf_counter()
-            evaluate(problem, nb, dydt, v, f)
+            evaluate(problem, nb, dydt, v, f, sh)
             times[k].append(time.perf_counter() - t0)
     medians = [float(np.median(t)) for t in times]
     print(
         f"\n2. Absent terms (None: compiled out at typing time), same lattice, round robin, "
         f"median of {repeats}"
     )
-    print(f"  {'viscosity':16s} {'densityFlux':12s} {'s/eval':>9s} {'vs both present':>16s}")
-    for (vname, fname, _, _), t in zip(variants, medians, strict=True):
-        print(f"  {vname:16s} {fname:12s} {t:9.4f} {t / medians[0]:16.3f}")
+    print(
+        f"  {'viscosity':16s} {'densityFlux':12s} {'shifting':10s} {'s/eval':>9s} "
+        f"{'vs the first':>13s}"
+    )
+    for (vname, fname, sname, *_), t in zip(variants, medians, strict=True):
+        print(f"  {vname:16s} {fname:12s} {sname:10s} {t:9.4f} {t / medians[0]:13.3f}")
     print(
         "  'Morris, mu = 0' is the term present with a zero coefficient: its arithmetic is "
         "still done; None removes it"

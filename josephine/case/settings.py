@@ -122,7 +122,9 @@ def read_control(case: Path) -> ControlSettings:
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SchemeSettings:
-    """system/sphSchemes.
+    """system/sphSchemes. The names of densityFlux, viscosity and shifting are those of the
+    scheme registry, `josephine.physics.schemes.SCHEMES`; the paper's scheme is the default of
+    each (shifting none).
 
     | keyword     | meaning                                                    | default  |
     |-------------|------------------------------------------------------------|----------|
@@ -133,7 +135,16 @@ class SchemeSettings:
     |             | water stays still; see RusanovFlux), or none               | static   |
     | densityFlux-| psi, the factor on the flux (1: eq. 4; 0.1 for waves, see  | 1        |
     | Coefficient | RusanovFlux)                                               |          |
-    | viscosity   | morris (eq. 4, dissipative sign); dropped when mu = 0       | morris   |
+    | viscosity   | morris (eq. 4, dissipative sign) or monaghanCleary (right  | morris   |
+    |             | at a free surface), both the physical mu and dropped when  |          |
+    |             | mu = 0; artificial (delta-SPH's, alpha below; needs nu =   |          |
+    |             | 0); or none. See MorrisViscosity, MonaghanViscosity        |          |
+    | artificial- | alpha of `viscosity artificial`                            | 0.02     |
+    | Viscosity   |                                                            |          |
+    | shifting    | none, or deltaPlus (particle shifting of delta-plus-SPH,   | none     |
+    |             | DeltaPlusShifting)                                         |          |
+    | shifting-   | C of deltaPlus (2: Sun et al. 2017)                        | 2        |
+    | Coefficient |                                                            |          |
     """
 
     kernel: str
@@ -141,19 +152,32 @@ class SchemeSettings:
     density_flux: str
     density_flux_coefficient: float
     viscosity: str
+    artificial_viscosity: float = 0.02
+    shifting: str = "none"
+    shifting_coefficient: float = 2.0
 
 
-def read_schemes(case: Path) -> SchemeSettings:
+def read_schemes(case: Path, physical: PhysicalSettings) -> SchemeSettings:
+    from josephine.physics.schemes import SCHEMES
+
     r = read_dictionary(case, "system/sphSchemes")
     s = SchemeSettings(
         kernel=r.word("kernel", ("gaussian",), "gaussian"),
         eps_over_dx=r.scalar("epsOverDx", 1.33, positive=True),
-        density_flux=r.word(
-            "densityFlux", ("rusanov", "rusanovHydrostatic", "none"), "rusanovHydrostatic"
-        ),
+        density_flux=r.word("densityFlux", tuple(SCHEMES["densityFlux"]), "rusanovHydrostatic"),
         density_flux_coefficient=r.scalar("densityFluxCoefficient", 1.0, positive=True),
-        viscosity=r.word("viscosity", ("morris",), "morris"),
+        viscosity=r.word("viscosity", tuple(SCHEMES["viscosity"]), "morris"),
+        artificial_viscosity=r.scalar("artificialViscosity", 0.02, positive=True),
+        shifting=r.word("shifting", tuple(SCHEMES["shifting"]), "none"),
+        shifting_coefficient=r.scalar("shiftingCoefficient", 2.0, positive=True),
     )
+    if s.viscosity == "artificial" and physical.mu > 0.0:
+        raise r.error(
+            "viscosity",
+            "viscosity artificial stands for the whole viscous term and does not add the "
+            f"physical viscosity: set nu 0 in constant/physicalProperties (it is "
+            f"{physical.nu:g} m^2/s) or use 'viscosity morris'",
+        )
     r.finish()
     return s
 
@@ -511,11 +535,13 @@ class CaseSettings:
 
 def read_case(case: Path) -> CaseSettings:
     case = Path(case)
+    control = read_control(case)
+    physical = read_physical(case)
     return CaseSettings(
         root=case,
-        control=read_control(case),
-        schemes=read_schemes(case),
+        control=control,
+        schemes=read_schemes(case, physical),
         solution=read_solution(case),
-        physical=read_physical(case),
+        physical=physical,
         particles=read_particles(case),
     )

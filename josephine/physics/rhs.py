@@ -29,23 +29,30 @@ from josephine.neighbours.celllist import (
     neighbours_of,
 )
 from josephine.particles.state import RHO, U, V, X, Y
-from josephine.physics.terms import density_flux_pair, viscous_pair
+from josephine.physics.terms import (
+    density_flux_pair,
+    shifting_pair,
+    shifting_rates,
+    shifting_start,
+    viscous_pair,
+)
 
 # Rows of the work array a thread takes at a time (one neighbour buffer for each block).
 BLOCK = 64
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
+def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, shifting, dydt):
     """Fill dydt (N_fluid, 5) with (u, v, du/dt, dv/dt, drho/dt) and return the number of
     pairs within the cut-off (particle interactions).
 
     nb: the `Neighbourhood`; kernel: a `GaussianKernel`; gravity: (gx, gy) in m/s^2;
-    viscosity, density_flux: records of `josephine.physics.terms` or None. (The records are
-    arguments of their own, not fields of one record: numba's parallel loops accept a record
-    only when it is an argument of the function.) Threads take BLOCK rows at a time, each
-    with its own neighbour buffer; every particle's sum runs in the same order whatever the
-    thread count.
+    viscosity, density_flux, shifting: records of `josephine.physics.terms` or None (with
+    shifting, the shifting velocity is added to (u, v) in the first two columns). (The records
+    are arguments of their own, not fields of one record: numba's parallel loops accept a
+    record only when it is an argument of the function.) Threads take BLOCK rows at a time,
+    each with its own neighbour buffer; every particle's sum runs in the same order whatever
+    the thread count.
     """
     work = nb.work
     g_x, g_y = gravity
@@ -70,6 +77,7 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
             visc_y = 0.0
             div = 0.0
             flux = 0.0
+            shift = shifting_start(shifting)
             for q in range(m):
                 j = near[q]
                 dx_ij = xi - work[j, WX]
@@ -100,14 +108,29 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, dydt):
                     vol_j,
                 )
                 vx, vy = viscous_pair(
-                    viscosity, vol_j * rho_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij
+                    viscosity,
+                    vol_j * rho_j,
+                    rho_i,
+                    rho_j,
+                    r2,
+                    f,
+                    x_dot_grad,
+                    dx_ij,
+                    dy_ij,
+                    u_ij,
+                    v_ij,
                 )
                 visc_x += vx
                 visc_y += vy
+                shift = shifting_pair(
+                    shifting, shift, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_j - rho_i, u_ij, v_ij
+                )
             pairs += m
-            dydt[i, X] = ui
-            dydt[i, Y] = vi
-            dydt[i, U] = ax / rho_i + visc_x + g_x
-            dydt[i, V] = ay / rho_i + visc_y + g_y
-            dydt[i, RHO] = rho_i * (div + flux)
+            speed_i = (ui * ui + vi * vi) ** 0.5
+            shift_x, shift_y, shift_rho, shift_u, shift_v = shifting_rates(shifting, shift, speed_i)
+            dydt[i, X] = ui + shift_x
+            dydt[i, Y] = vi + shift_y
+            dydt[i, U] = ax / rho_i + visc_x + g_x + shift_u
+            dydt[i, V] = ay / rho_i + visc_y + g_y + shift_v
+            dydt[i, RHO] = rho_i * (div + flux) + shift_rho
     return pairs

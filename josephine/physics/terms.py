@@ -1,16 +1,20 @@
-"""Optional terms of eq. (4), each an immutable record, absent = None.
+"""Optional terms of eq. (4) and the schemes added to it, each an immutable record, absent =
+None.
 
-The pair loop calls `viscous_pair` and `density_flux_pair` with whatever record the scene
-has. The `overload`s below choose the implementation from the record's type when numba types
-the loop, so an absent term (None) compiles to nothing: no branch, no arithmetic, and the
-kernel compiled for a scene without it is a different, smaller function.
+The pair loop calls `viscous_pair`, `density_flux_pair` and the `shifting_*` functions with
+whatever record the scene has. The `overload`s below choose the implementation from the
+record's type when numba types the loop, through one table per term (`VISCOUS_PAIR`,
+`DENSITY_FLUX_PAIR`): an absent term (None) compiles to nothing (no branch, no arithmetic, a
+different, smaller kernel), and a record with no entry in its table is a typing error, never
+another model's arithmetic. `josephine.physics.schemes` maps the names of system/sphSchemes to
+these records. References: `josephine/BIBLIOGRAPHY.md`.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-from numba import types
+from numba import njit, types
 from numba.extending import overload
 
 
@@ -28,6 +32,10 @@ class MorrisViscosity(NamedTuple):
 
     mu: float
     eta2: float
+
+    def kinematic(self, rho0: float) -> float:
+        """The kinematic viscosity nu (m^2/s), for the time-step limit."""
+        return self.mu / rho0
 
 
 class RusanovFlux(NamedTuple):
@@ -61,30 +69,128 @@ class RusanovFlux(NamedTuple):
     coefficient: float = 1.0
 
 
-def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
-    """Viscous acceleration on i from j: returns (ax, ay). Implemented by the overload."""
+class MonaghanViscosity(NamedTuple):
+    """The viscous term in Monaghan's pairwise form, on every pair (approaching or not):
+
+        visc_i = K / rho_i sum_j pi_ij grad_w_ij V_j,   pi_ij = u_ij . x_ij / (r_ij^2 + eta^2)
+
+    dissipative (it pushes approaching particles apart: u_ij . x_ij < 0, x_ij . grad_w_ij < 0)
+    and in the continuum the Laplacian nu lap u with nu = K / (8 rho0) in 2D. Two models of
+    the registry build it:
+    - `monaghanCleary`, the physical viscosity: K = 2 (d + 2) mu = 8 mu (Monaghan & Gingold
+      1983; Cleary 1998). Unlike Morris's form it also gives the viscous dissipation at a free
+      surface (Colagrossi et al. 2011): a standing wave (tests/validation/test_standing_wave.py)
+      decays at 2 nu k^2 with it and at half that rate with Morris's.
+    - `artificial`, delta-SPH's artificial viscosity (Antuono et al. 2010, Marrone et al.
+      2011, after Monaghan 1992): K = alpha eps c0 rho0 (nu = alpha eps c0 / 8, with the
+      Gaussian's eps as the smoothing length h); alpha about 0.01-0.05 damps the acoustic
+      noise of impacts.
+
+    coefficient: K (Pa s); eta2: regularisation (m^2).
+    """
+
+    coefficient: float
+    eta2: float
+
+    def kinematic(self, rho0: float) -> float:
+        """The continuum kinematic viscosity K / (8 rho0) (m^2/s), for the time-step limit."""
+        return self.coefficient / (8.0 * rho0)
+
+
+class DeltaPlusShifting(NamedTuple):
+    """Particle shifting of delta-plus-SPH (Sun, Colagrossi, Marrone & Zhang 2017; after Lind
+    et al. 2012), as a shifting velocity added to the particle's transport velocity:
+
+        dx_i/dt = u_i + du_i,
+        du_i = -D_i sum_j [1 + R (w_ij / w(dx))^4] grad_w_ij V_j,     D_i = C |u_i| cutoff
+
+    (Sun et al.'s CFL Ma (2h)^2 per step written as a rate, with the kernel's support cutoff
+    for their 2h and the particle's own speed for their largest one, as in Lind et al.'s D =
+    A h |u_i| dt: a reference speed of the case, c0 / 10, shifts the slow orbits of a wave far
+    more than they disorder, and the shift then damps the wave). The sum is the gradient of
+    the particle concentration (with the anti-clustering term R): particles drift from
+    crowded to sparse regions, which keeps the set ordered where disorder would make the SPH
+    operators inconsistent and dissipate energy (Colagrossi et al. 2013).
+
+    At the free surface the concentration gradient is the surface's own, so it is removed
+    there: with lambda_i the smallest eigenvalue of B_i = sum_j x_ji (x) grad_w_ij V_j (1 in
+    the bulk and beside ghost walls, about 0.5 on the surface; Marrone et al. 2010), the
+    shift is whole for lambda_i > lambda_bulk, tangential, (I - n_i n_i) du_i, for
+    lambda_surface <= lambda_i <= lambda_bulk, and zero below (splashes), with n_i the outward
+    normal -B_i^-1 sum_j grad_w_ij V_j, normalised (the thresholds: josephine.physics.schemes).
+    The shift also gives the Taylor-Green vortex its viscous decay back: without viscosity
+    its mode decays at 0.53/s at 50 x 50 (disorder), at 0.10/s with C = 2.
+
+    A particle that drifts carries its density and velocity to where the fields differ: they
+    are corrected as seen from the moving position, d rho_i/dt += du_i . grad rho_i and
+    du_i/dt += (du_i . grad) u_i, with the gradients sum_j (f_j - f_i) grad_w_ij V_j (the
+    first-order Taylor correction of Lind et al. 2012, as a rate). Without it a particle
+    shifted up keeps the density of its old depth, and the hydrostatic pressure difference
+    across the shift becomes a pressure error of the order of the wave's own.
+
+    c_cutoff: C cutoff (m); r: R (0.2); inv_w_dx: 1 / w(dx); lambda_surface, lambda_bulk.
+    """
+
+    c_cutoff: float
+    r: float
+    inv_w_dx: float
+    lambda_surface: float
+    lambda_bulk: float
+
+
+def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
+    """Viscous acceleration on i from j: returns (ax, ay); f = dw_dr_over_r(r2), x_dot_grad
+    = f r2. Implemented
+    by the overload, from `VISCOUS_PAIR`."""
     raise NotImplementedError
 
 
 def density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-    """Rusanov contribution to drho_i/dt / rho_i from j. Implemented by the overload."""
+    """Rusanov contribution to drho_i/dt / rho_i from j. Implemented by the overload, from
+    `DENSITY_FLUX_PAIR`."""
     raise NotImplementedError
 
 
+def morris_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
+    s = m_j * 2.0 * viscosity.mu / (rho_i * rho_j) * x_dot_grad / (r2 + viscosity.eta2)
+    return s * u_ij, s * v_ij
+
+
+def monaghan_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
+    pi_ij = (u_ij * dx_ij + v_ij * dy_ij) / (r2 + viscosity.eta2)
+    s = viscosity.coefficient / rho_i * pi_ij * f * m_j / rho_j
+    return s * dx_ij, s * dy_ij
+
+
+def rusanov_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
+    kappa = (rho_i + rho_j) / (c_i * c_i + c_j * c_j)
+    drho = rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
+    return -flux.coefficient * max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
+
+
+VISCOUS_PAIR = {MorrisViscosity: morris_pair, MonaghanViscosity: monaghan_pair}
+DENSITY_FLUX_PAIR = {RusanovFlux: rusanov_pair}
+
+
+def implementation(table, record_type, term: str):
+    """The implementation of `record_type` in `table`; a record with none is an error, so
+    that no model silently runs another's arithmetic."""
+    cls = getattr(record_type, "instance_class", None)
+    if cls not in table:
+        raise TypeError(f"no {term} implementation for {record_type}")
+    return table[cls]
+
+
 @overload(viscous_pair, inline="always")
-def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
     if isinstance(viscosity, types.NoneType):
 
-        def absent(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
+        def absent(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
             return 0.0, 0.0
 
         return absent
-
-    def morris(viscosity, m_j, rho_i, rho_j, r2, x_dot_grad, u_ij, v_ij):
-        s = m_j * 2.0 * viscosity.mu / (rho_i * rho_j) * x_dot_grad / (r2 + viscosity.eta2)
-        return s * u_ij, s * v_ij
-
-    return morris
+    return implementation(VISCOUS_PAIR, viscosity, "viscosity")
 
 
 @overload(density_flux_pair, inline="always")
@@ -95,11 +201,121 @@ def _density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_gra
             return 0.0
 
         return absent
+    return implementation(DENSITY_FLUX_PAIR, flux, "densityFlux")
 
-    def rusanov(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-        # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
-        kappa = (rho_i + rho_j) / (c_i * c_i + c_j * c_j)
-        drho = rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
-        return -flux.coefficient * max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
 
-    return rusanov
+# Shifting sums over the neighbours, carried through the pair loop as one tuple: B (xx, xy,
+# yy), sum grad_w V (x, y), sum [1 + R (w / w(dx))^4] grad_w V (x, y), the gradients of rho
+# (x, y) and of u and v (xx, xy, yx, yy) as sum (f_j - f_i) grad_w V.
+def shifting_start(shifting):
+    """The shifting sums before the first neighbour (an empty tuple when absent)."""
+    raise NotImplementedError
+
+
+def shifting_pair(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u_ij, v_ij):
+    """The shifting sums with neighbour j added; f = dw_dr_over_r(r2), rho_ji = rho_j -
+    rho_i."""
+    raise NotImplementedError
+
+
+def shifting_rates(shifting, sums, speed_i):
+    """(dx/dt, dy/dt, drho/dt, du/dt, dv/dt) that the shift adds to particle i, whose speed is
+    |u_i| = speed_i; zeros when absent."""
+    raise NotImplementedError
+
+
+def delta_plus_start(shifting):
+    return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def delta_plus_pair(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u_ij, v_ij):
+    # w_ij from f without a second exponential: w = -f eps^2 / 2 - tail / norm
+    w = -0.5 * f / kernel.inv_eps2 - kernel.tail * kernel.inv_norm
+    q = w * shifting.inv_w_dx
+    q2 = q * q
+    anti = 1.0 + shifting.r * q2 * q2
+    gx = f * dx_ij * vol_j
+    gy = f * dy_ij * vol_j
+    # x_ji (x) grad_w_ij = -x_ij (x) grad_w_ij; u_j - u_i = -u_ij
+    return (
+        sums[0] - dx_ij * gx,
+        sums[1] - dx_ij * gy,
+        sums[2] - dy_ij * gy,
+        sums[3] + gx,
+        sums[4] + gy,
+        sums[5] + anti * gx,
+        sums[6] + anti * gy,
+        sums[7] + rho_ji * gx,
+        sums[8] + rho_ji * gy,
+        sums[9] - u_ij * gx,
+        sums[10] - u_ij * gy,
+        sums[11] - v_ij * gx,
+        sums[12] - v_ij * gy,
+    )
+
+
+@njit(inline="always", cache=True)
+def delta_plus_shift(shifting, sums, speed_i):
+    """The shifting velocity (du_x, du_y) of `DeltaPlusShifting`."""
+    b_xx, b_xy, b_yy = sums[0], sums[1], sums[2]
+    # smallest eigenvalue of the symmetric 2 x 2 B
+    radius = (0.25 * (b_xx - b_yy) ** 2 + b_xy * b_xy) ** 0.5
+    lam = 0.5 * (b_xx + b_yy) - radius
+    d = shifting.c_cutoff * speed_i
+    du = -d * sums[5]
+    dv = -d * sums[6]
+    if lam > shifting.lambda_bulk:
+        return du, dv
+    if lam < shifting.lambda_surface:
+        return 0.0, 0.0
+    # outward normal -B^-1 sum grad_w V (B is well conditioned here: lambda >= 0.4)
+    det = b_xx * b_yy - b_xy * b_xy
+    nx = -(b_yy * sums[3] - b_xy * sums[4]) / det
+    ny = -(b_xx * sums[4] - b_xy * sums[3]) / det
+    norm = (nx * nx + ny * ny) ** 0.5
+    if norm == 0.0:
+        return du, dv
+    nx /= norm
+    ny /= norm
+    normal = du * nx + dv * ny
+    return du - normal * nx, dv - normal * ny
+
+
+def delta_plus_rates(shifting, sums, speed_i):
+    du, dv = delta_plus_shift(shifting, sums, speed_i)
+    # the fields seen from the shifted position: d f / dt += du . grad f
+    return (
+        du,
+        dv,
+        du * sums[7] + dv * sums[8],
+        du * sums[9] + dv * sums[10],
+        du * sums[11] + dv * sums[12],
+    )
+
+
+SHIFTING = {DeltaPlusShifting: (delta_plus_start, delta_plus_pair, delta_plus_rates)}
+
+
+@overload(shifting_start, inline="always")
+def _shifting_start(shifting):
+    if isinstance(shifting, types.NoneType):
+        return lambda shifting: ()
+    return implementation(SHIFTING, shifting, "shifting")[0]
+
+
+@overload(shifting_pair, inline="always")
+def _shifting_pair(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u_ij, v_ij):
+    if isinstance(shifting, types.NoneType):
+
+        def absent(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u_ij, v_ij):
+            return sums
+
+        return absent
+    return implementation(SHIFTING, shifting, "shifting")[1]
+
+
+@overload(shifting_rates, inline="always")
+def _shifting_rates(shifting, sums, speed_i):
+    if isinstance(shifting, types.NoneType):
+        return lambda shifting, sums, speed_i: (0.0, 0.0, 0.0, 0.0, 0.0)
+    return implementation(SHIFTING, shifting, "shifting")[2]

@@ -12,6 +12,7 @@ writing the last good state as a time directory.
 from __future__ import annotations
 
 import math
+import os
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
@@ -91,7 +92,10 @@ def use_threads(n: int, log) -> None:
             f"nThreads {n} exceeds the {available} available (NUMBA_NUM_THREADS): using {available}"
         )
     numba.set_num_threads(min(n, available) if n > 0 else available)
-    log(f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all)")
+    log(
+        f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all; "
+        f"OMP_WAIT_POLICY {os.environ.get('OMP_WAIT_POLICY', 'unset')})"
+    )
 
 
 def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:

@@ -25,10 +25,13 @@ from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
 from josephine.particles.state import DIM
 from josephine.physics.eos import TaitEOS, tait_eos
 from josephine.physics.rhs import evaluate_rhs
-from josephine.physics.terms import MorrisViscosity, RusanovFlux
-
-# Morris's regularisation of 1 / r_ij^2: eta^2 = VISCOUS_ETA2 * eps^2.
-VISCOUS_ETA2 = 0.01
+from josephine.physics.schemes import scheme_records
+from josephine.physics.terms import (
+    DeltaPlusShifting,
+    MonaghanViscosity,
+    MorrisViscosity,
+    RusanovFlux,
+)
 
 
 class NeighbourSearchFailed(Exception):
@@ -43,13 +46,14 @@ class Scene:
     kernel: GaussianKernel
     eos: TaitEOS
     gravity: tuple[float, float]
-    viscosity: MorrisViscosity | None
+    viscosity: MorrisViscosity | MonaghanViscosity | None
     density_flux: RusanovFlux | None
     walls: Walls  # at rest (t = 0)
     wall_names: tuple[str, ...]
     piston: tuple[int, PistonMotion] | None = None  # the moving wall and its motion
     absorbing_zone: AbsorbingZone | None = None
     bodies: tuple[ImmersedBody, ...] = ()  # their markers' forcing changes every step
+    shifting: DeltaPlusShifting | None = None
 
     @classmethod
     def from_settings(cls, s: CaseSettings) -> Scene:
@@ -57,15 +61,7 @@ class Scene:
         kernel = gaussian_kernel(s.schemes.eps_over_dx * dx, DIM)
         phys = s.physical
         eos = tait_eos(phys.rho0, phys.c0)
-        viscosity = None
-        if phys.mu > 0.0:
-            viscosity = MorrisViscosity(phys.mu, VISCOUS_ETA2 * kernel.eps**2)
-        flux = None
-        psi = s.schemes.density_flux_coefficient
-        if s.schemes.density_flux == "rusanov":
-            flux = RusanovFlux(0.0, 0.0, psi)
-        elif s.schemes.density_flux == "rusanovHydrostatic":
-            flux = RusanovFlux(phys.gravity[0], phys.gravity[1], psi)
+        terms = scheme_records(s.schemes, phys, kernel, dx)
         walls = static_walls(
             [w.point for w in s.particles.walls], [w.normal for w in s.particles.walls]
         )
@@ -86,7 +82,18 @@ class Scene:
             zone = AbsorbingZone(z.end - length, length, z.strength, tau)
         bodies = tuple(make_body(b, dx) for b in s.particles.bodies)
         return cls(
-            dx, kernel, eos, phys.gravity, viscosity, flux, walls, names, piston, zone, bodies
+            dx,
+            kernel,
+            eos,
+            phys.gravity,
+            terms["viscosity"],
+            terms["densityFlux"],
+            walls,
+            names,
+            piston,
+            zone,
+            bodies,
+            terms["shifting"],
         )
 
     def load_body_forcing(self, folder: Path) -> None:
@@ -100,7 +107,8 @@ class Scene:
 
     @property
     def nu(self) -> float:
-        return 0.0 if self.viscosity is None else self.viscosity.mu / self.eos.rho0
+        """The kinematic viscosity that limits the time step (m^2/s)."""
+        return 0.0 if self.viscosity is None else self.viscosity.kinematic(self.eos.rho0)
 
     def walls_at(self, t: float) -> Walls:
         """The walls at time t: the piston displaced along its normal, with its velocity and
@@ -133,7 +141,15 @@ class Scene:
         """Fill dydt with the right-hand side of eq. (4) at (y, t); returns the number of pair
         interactions and the neighbourhood it used."""
         nb = self.neighbourhood(y, m, t)
-        pairs = evaluate_rhs(nb, self.kernel, self.gravity, self.viscosity, self.density_flux, dydt)
+        pairs = evaluate_rhs(
+            nb,
+            self.kernel,
+            self.gravity,
+            self.viscosity,
+            self.density_flux,
+            self.shifting,
+            dydt,
+        )
         if self.absorbing_zone is not None:
             absorb(self.absorbing_zone, y, dydt)
         return pairs, nb

@@ -47,12 +47,12 @@ def integrate(y, m, derivative, t_end, dt, scheme="rk4", every=None):
     return t
 
 
-def periodic_derivative(m, length, kernel, eos, gravity, viscosity, flux):
+def periodic_derivative(m, length, kernel, eos, gravity, viscosity, flux, shifting=None):
     def f(y, t, dydt):
         y[:, :2] %= length
         ghosts = periodic_images(y, m, length, kernel.cutoff)
         nb, ok = build_neighbourhood(y, m, ghosts, eos, kernel.cutoff)
         assert ok
-        evaluate_rhs(nb, kernel, gravity, viscosity, flux, dydt)
+        evaluate_rhs(nb, kernel, gravity, viscosity, flux, shifting, dydt)
 
     return f

@@ -143,6 +143,7 @@ def test_dambreak_tutorial(dambreak):
 
     assert s.schemes.kernel == "gaussian" and s.schemes.eps_over_dx == 1.33
     assert s.schemes.density_flux == "rusanovHydrostatic" and s.schemes.viscosity == "morris"
+    assert s.schemes.shifting == "none"
     assert s.schemes.density_flux_coefficient == 1.0
     assert s.solution.integrator == "rk4" and s.solution.n_threads == 0
     assert s.solution.viscous_number == 0.125 and s.solution.force_number == 0.25
@@ -196,9 +197,10 @@ def test_defaults(tmp_path):
     assert c.binary is True and c.time_precision == 6 and c.functions == []
     assert s.schemes.kernel == "gaussian" and s.schemes.eps_over_dx == 1.33
     assert s.schemes.density_flux == "rusanovHydrostatic" and s.schemes.viscosity == "morris"
+    assert s.schemes.shifting == "none"
     assert s.solution.integrator == "rk4" and s.solution.viscous_number == 0.125
     assert s.solution.force_number == 0.25 and s.solution.n_threads == 0
-    assert read_schemes(case) == s.schemes and read_solution(case) == s.solution
+    assert read_schemes(case, s.physical) == s.schemes and read_solution(case) == s.solution
     assert s.physical.rho0 == 1000.0 and s.physical.mu == 0.0 and s.physical.c0 == 20.0
     assert s.physical.gravity == (0.0, -9.81)
     assert s.particles.walls == ()
@@ -405,13 +407,44 @@ def test_non_positive_size(tmp_path, relative, key, value):
             "type",
             "expects one of box, polygon, found 'circle'",
         ),
+        (
+            "system/sphSchemes",
+            {"schemes": {"viscosity": "monaghan"}},
+            "viscosity",
+            "expects one of morris, monaghanCleary, artificial, none, found 'monaghan'",
+        ),
+        (
+            "system/sphSchemes",
+            {"schemes": {"shifting": "deltaplus"}},
+            "shifting",
+            "expects one of none, deltaPlus, found 'deltaplus'; did you mean 'deltaPlus'?",
+        ),
     ],
-    ids=["integrator-rk5", "densityFlux-typo", "writeControl-case", "region-circle"],
+    ids=[
+        "integrator-rk5",
+        "densityFlux-typo",
+        "writeControl-case",
+        "region-circle",
+        "viscosity-unknown",
+        "shifting-case",
+    ],
 )
 def test_bad_choice(tmp_path, relative, dicts, key, expected):
     case = make_case(tmp_path, **dicts)
     err = read_error(read_case, case)
     check_error(err, relative, line_of(case, relative, key), key, expected)
+
+
+def test_artificial_viscosity_beside_a_physical_one_is_refused(tmp_path):
+    """viscosity artificial replaces the viscous term: with nu > 0 the physical viscosity
+    would be dropped without a word, so the settings refuse it."""
+    relative = "system/sphSchemes"
+    physical = {"rho0": 1000.0, "c0": 20.0, "nu": 1e-6}
+    case = make_case(tmp_path, schemes={"viscosity": "artificial"}, physical=physical)
+    err = read_error(read_case, case)
+    check_error(
+        err, relative, line_of(case, relative, "viscosity"), "viscosity", "set nu 0", "1e-06"
+    )
 
 
 def test_non_positive_density_flux_coefficient(tmp_path):

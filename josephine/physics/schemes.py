@@ -1,0 +1,95 @@
+"""The scheme registry: the names that system/sphSchemes accepts for each selectable term,
+and the record each name builds for the kernels (`josephine.physics.terms`), the way
+OpenFOAM's `type` keyword selects a class.
+
+`SCHEMES[keyword][name]` is a builder `(schemes, physical, kernel, dx) -> record or None`
+(None: the term is absent and compiled out). The settings reader takes its choices from this
+table, so an unknown name is an error that lists the known ones, and each record type has its
+own implementation in the pair loop (a new model can never run another's arithmetic).
+"""
+
+from __future__ import annotations
+
+from josephine.kernels.gaussian import kernel_value
+from josephine.particles.state import DIM
+from josephine.physics.terms import (
+    DeltaPlusShifting,
+    MonaghanViscosity,
+    MorrisViscosity,
+    RusanovFlux,
+)
+
+# Regularisation of 1 / r_ij^2 in the viscous terms: eta^2 = VISCOUS_ETA2 * eps^2 (Morris).
+VISCOUS_ETA2 = 0.01
+# Thresholds on the smallest eigenvalue lambda of B (DeltaPlusShifting) and the
+# anti-clustering factor R. Sun et al. (2017) take 0.4 and 0.75 for their Wendland kernel; on
+# a lattice under a flat surface the Gaussian cut at 3 eps (eps = 1.33 dx) gives lambda =
+# 0.50, 0.77 and 0.97 on the first three rows, so 0.75 would give the second row the whole
+# shift, whose normal part pushes it into the surface: 0.9 keeps both rows tangential.
+SHIFTING_LAMBDA_SURFACE = 0.4
+SHIFTING_LAMBDA_BULK = 0.9
+SHIFTING_ANTI_CLUSTERING = 0.2
+
+
+def morris(schemes, physical, kernel, dx):
+    """Morris et al. (1997), the physical viscosity mu of constant/physicalProperties (the
+    paper's term of eq. 4); absent when mu = 0."""
+    if physical.mu == 0.0:
+        return None
+    return MorrisViscosity(physical.mu, VISCOUS_ETA2 * kernel.eps**2)
+
+
+def monaghan_cleary(schemes, physical, kernel, dx):
+    """The physical viscosity mu in Monaghan's pairwise form (Monaghan & Gingold 1983,
+    Cleary 1998), K = 2 (d + 2) mu; absent when mu = 0."""
+    if physical.mu == 0.0:
+        return None
+    return MonaghanViscosity(2.0 * (DIM + 2) * physical.mu, VISCOUS_ETA2 * kernel.eps**2)
+
+
+def artificial(schemes, physical, kernel, dx):
+    """delta-SPH's artificial viscosity (Antuono et al. 2010), alpha = artificialViscosity,
+    K = alpha eps c0 rho0 (the settings refuse it beside a physical viscosity)."""
+    return MonaghanViscosity(
+        schemes.artificial_viscosity * kernel.eps * physical.c0 * physical.rho0,
+        VISCOUS_ETA2 * kernel.eps**2,
+    )
+
+
+def delta_plus(schemes, physical, kernel, dx):
+    """delta-plus-SPH shifting (Sun et al. 2017), coefficient shiftingCoefficient."""
+    return DeltaPlusShifting(
+        schemes.shifting_coefficient * kernel.cutoff,
+        SHIFTING_ANTI_CLUSTERING,
+        1.0 / kernel_value(kernel, dx * dx),
+        SHIFTING_LAMBDA_SURFACE,
+        SHIFTING_LAMBDA_BULK,
+    )
+
+
+SCHEMES = {
+    "densityFlux": {
+        "rusanov": lambda s, p, k, dx: RusanovFlux(0.0, 0.0, s.density_flux_coefficient),
+        "rusanovHydrostatic": lambda s, p, k, dx: RusanovFlux(
+            p.gravity[0], p.gravity[1], s.density_flux_coefficient
+        ),
+        "none": lambda s, p, k, dx: None,
+    },
+    "viscosity": {
+        "morris": morris,
+        "monaghanCleary": monaghan_cleary,
+        "artificial": artificial,
+        "none": lambda s, p, k, dx: None,
+    },
+    "shifting": {"none": lambda s, p, k, dx: None, "deltaPlus": delta_plus},
+}
+
+
+def scheme_records(schemes, physical, kernel, dx) -> dict:
+    """The record of each selectable term, by keyword of system/sphSchemes."""
+    names = {
+        "densityFlux": schemes.density_flux,
+        "viscosity": schemes.viscosity,
+        "shifting": schemes.shifting,
+    }
+    return {key: SCHEMES[key][name](schemes, physical, kernel, dx) for key, name in names.items()}

@@ -1,0 +1,148 @@
+"""The schemes of system/sphSchemes beyond the paper's (artificial viscosity, delta-plus
+shifting): each term against a plain-numpy O(N^2) evaluation, and the registry that selects
+them by name."""
+
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+from numba.core.errors import TypingError
+
+from josephine.boundaries.ghosts import make_ghosts
+from josephine.case.settings import PhysicalSettings, SchemeSettings
+from josephine.kernels.gaussian import gaussian_kernel
+from josephine.neighbours.celllist import build_neighbourhood
+from josephine.physics.eos import tait_eos
+from josephine.physics.rhs import evaluate_rhs
+from josephine.physics.schemes import SCHEMES, scheme_records
+from josephine.physics.terms import RusanovFlux
+from tests.unit.test_rhs import C0, RHO0, G, no_walls, random_cloud
+
+SCHEME = SchemeSettings("gaussian", 1.33, "rusanov", 1.0, "artificial", 0.05, "deltaPlus", 2.0)
+PHYSICAL = PhysicalSettings(RHO0, 0.0, C0, G)
+
+
+def rhs(y, m, kernel, viscosity, shifting):
+    eos = tait_eos(RHO0, C0)
+    ghosts = make_ghosts(y, m, no_walls(), kernel.cutoff, eos, np.array(G))
+    nb, ok = build_neighbourhood(y, m, ghosts, eos, kernel.cutoff)
+    assert ok
+    dydt = np.empty_like(y)
+    evaluate_rhs(nb, kernel, G, viscosity, RusanovFlux(0.0, 0.0), shifting, dydt)
+    return dydt
+
+
+def pair_geometry(y, m, kernel):
+    x, rho = y[:, :2], y[:, 4]
+    x_ij = x[:, None, :] - x[None, :, :]
+    r2 = (x_ij**2).sum(-1)
+    inside = (r2 < kernel.cutoff2) & ~np.eye(len(m), dtype=bool)
+    eps2 = kernel.eps**2
+    w = (np.exp(-r2 / eps2) - kernel.tail) * kernel.inv_norm
+    grad = (-2.0 / eps2 * np.exp(-r2 / eps2) * kernel.inv_norm)[..., None] * x_ij
+    grad[~inside] = 0.0
+    w[~inside] = 0.0
+    return x_ij, r2, w, grad, m / rho
+
+
+def test_artificial_viscosity_matches_numpy_reference():
+    """visc_i = alpha eps c0 rho0 / rho_i sum_j u_ij . x_ij / (r^2 + 0.01 eps^2) grad_w_ij
+    V_j (Antuono et al. 2010): the difference it makes to the right-hand side."""
+    y, m, dx = random_cloud()
+    kernel = gaussian_kernel(1.33 * dx)
+    records = scheme_records(SCHEME, PHYSICAL, kernel, dx)
+    with_term = rhs(y, m, kernel, records["viscosity"], None)
+    without = rhs(y, m, kernel, None, None)
+    x_ij, r2, _, grad, vol = pair_geometry(y, m, kernel)
+    u_ij = y[:, None, 2:4] - y[None, :, 2:4]
+    pi = (u_ij * x_ij).sum(-1) / (r2 + 0.01 * kernel.eps**2)
+    alpha = SCHEME.artificial_viscosity
+    expected = (
+        alpha
+        * kernel.eps
+        * C0
+        * RHO0
+        / y[:, 4, None]
+        * (pi[..., None] * grad * vol[None, :, None]).sum(1)
+    )
+    got = with_term[:, 2:4] - without[:, 2:4]
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    # dissipative: the power of the term, sum m_i u_i . visc_i, is negative
+    assert (m[:, None] * y[:, 2:4] * got).sum() < 0.0
+
+
+def reference_shifting(y, m, kernel, dx, record):
+    """delta-plus shifting (Sun et al. 2017) and the fields seen from the shifted position,
+    pair by pair in numpy."""
+    x_ij, _, w, grad, vol = pair_geometry(y, m, kernel)
+    gv = grad * vol[None, :, None]
+    b = -(x_ij[..., :, None] * gv[..., None, :]).sum(1)  # sum x_ji (x) grad_w V
+    lam = np.linalg.eigvalsh(b)[:, 0]
+    w_dx = (np.exp(-(dx**2) / kernel.eps**2) - kernel.tail) * kernel.inv_norm
+    anti = 1.0 + record.r * (w / w_dx) ** 4
+    speed = np.linalg.norm(y[:, 2:4], axis=1)
+    shift = -record.c_cutoff * speed[:, None] * (anti[..., None] * gv).sum(1)
+    normal = -np.einsum("nab,nb->na", np.linalg.inv(b), gv.sum(1))
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    tangential = shift - (shift * normal).sum(1)[:, None] * normal
+    surface = (lam >= record.lambda_surface) & (lam <= record.lambda_bulk)
+    shift[surface] = tangential[surface]
+    shift[lam < record.lambda_surface] = 0.0
+    rho, u = y[:, 4], y[:, 2:4]
+    grad_rho = ((rho[None, :] - rho[:, None])[..., None] * gv).sum(1)
+    grad_u = np.einsum("ija,ijb->iab", u[None, :, :] - u[:, None, :], gv)  # d u_a / d x_b
+    return shift, (shift * grad_rho).sum(1), np.einsum("iab,ib->ia", grad_u, shift), lam
+
+
+def test_delta_plus_shifting_matches_numpy_reference():
+    """The shifting velocity in the bulk, along the surface and nothing where the kernel is
+    far from complete, with the density and velocity corrections du . grad f."""
+    y, m, dx = random_cloud(n_side=16)
+    kernel = gaussian_kernel(1.33 * dx)
+    records = scheme_records(SCHEME, PHYSICAL, kernel, dx)
+    record = records["shifting"]
+    got = rhs(y, m, kernel, None, record) - rhs(y, m, kernel, None, None)
+    shift, d_rho, d_u, lam = reference_shifting(y, m, kernel, dx, record)
+    # a cloud with free edges on all sides: every branch is taken
+    assert (lam > record.lambda_bulk).sum() > 10
+    assert ((lam >= record.lambda_surface) & (lam <= record.lambda_bulk)).sum() > 10
+    assert (lam < record.lambda_surface).sum() > 0
+    scale = np.abs(shift).max()
+    np.testing.assert_allclose(got[:, :2], shift, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(got[:, 4], d_rho, rtol=0, atol=1e-9 * np.abs(d_rho).max())
+    np.testing.assert_allclose(got[:, 2:4], d_u, rtol=0, atol=1e-9 * np.abs(d_u).max())
+
+
+def test_every_registered_name_builds_a_record_the_pair_loop_implements():
+    y, m, dx = random_cloud(n_side=8)
+    kernel = gaussian_kernel(1.33 * dx)
+    physical = PhysicalSettings(RHO0, 1e-3, C0, G)
+    for keyword, names in SCHEMES.items():
+        for name in names:
+            if keyword == "viscosity" and name == "artificial":
+                phys = PHYSICAL
+            else:
+                phys = physical
+            record = names[name](SCHEME, phys, kernel, dx)
+            terms = {"viscosity": None, "shifting": None, "densityFlux": None, keyword: record}
+            eos = tait_eos(RHO0, C0)
+            ghosts = make_ghosts(y, m, no_walls(), kernel.cutoff, eos, np.array(G))
+            nb, _ = build_neighbourhood(y, m, ghosts, eos, kernel.cutoff)
+            dydt = np.empty_like(y)
+            v, f, s = terms["viscosity"], terms["densityFlux"], terms["shifting"]
+            evaluate_rhs(nb, kernel, G, v, f, s, dydt)
+            assert np.isfinite(dydt).all(), (keyword, name)
+
+
+class UnregisteredViscosity(NamedTuple):
+    mu: float
+    eta2: float
+
+
+def test_a_viscosity_record_without_implementation_is_refused_not_run_as_morris():
+    """A new model whose record has no entry in the term's table is a typing error: it can
+    never silently run another model's arithmetic (here Morris's, whose fields it shares)."""
+    y, m, dx = random_cloud(n_side=6)
+    kernel = gaussian_kernel(1.33 * dx)
+    with pytest.raises((TypeError, TypingError), match="no viscosity implementation"):
+        rhs(y, m, kernel, UnregisteredViscosity(1e-3, 1e-8), None)
