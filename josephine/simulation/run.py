@@ -14,6 +14,7 @@ the last written time and how to restart from it.
 from __future__ import annotations
 
 import math
+import os
 import signal
 import threading
 import time as wallclock
@@ -97,7 +98,10 @@ def use_threads(n: int, log) -> None:
             f"nThreads {n} exceeds the {available} available (NUMBA_NUM_THREADS): using {available}"
         )
     numba.set_num_threads(min(n, available) if n > 0 else available)
-    log(f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all)")
+    log(
+        f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all; "
+        f"OMP_WAIT_POLICY {os.environ.get('OMP_WAIT_POLICY', 'unset')})"
+    )
 
 
 class StopRequests:
