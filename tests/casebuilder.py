@@ -12,6 +12,14 @@ from pathlib import Path
 from josephine.case.dictionary import write_dictionary
 
 REFDATA = Path(__file__).resolve().parents[2] / "shared" / "refdata"
+# Schemes added to every sphSchemes that write_case writes, e.g. JOSEPHINE_TEST_SCHEMES=
+# "shifting deltaPlus; viscosity artificial" runs the stability suite with them (the
+# entries a test sets itself win).
+EXTRA_SCHEMES = dict(
+    entry.split(None, 1)
+    for entry in os.environ.get("JOSEPHINE_TEST_SCHEMES", "").split(";")
+    if entry.strip()
+)
 TUTORIALS = Path(__file__).resolve().parents[1] / "tutorials"
 
 
@@ -46,7 +54,7 @@ def write_case(
     files = {
         "system/controlDict": control,
         "system/particleDict": particles,
-        "system/sphSchemes": schemes or {},
+        "system/sphSchemes": {**EXTRA_SCHEMES, **(schemes or {})},
         "system/sphSolution": solution or {"integrator": "rk4"},
         "constant/physicalProperties": physical or {"rho0": 1000.0, "c0": 20.0},
         "constant/g": {"value": list(gravity)},

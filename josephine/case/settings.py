@@ -143,7 +143,7 @@ class SchemeSettings:
     | Viscosity   |                                                            |          |
     | shifting    | none, or deltaPlus (particle shifting of delta-plus-SPH,   | none     |
     |             | DeltaPlusShifting)                                         |          |
-    | shifting-   | C of deltaPlus (2: Sun et al. 2017)                        | 2        |
+    | shifting-   | C of deltaPlus (DeltaPlusShifting: D_i = C |u_i| cutoff)    | 8        |
     | Coefficient |                                                            |          |
     """
 
@@ -154,7 +154,7 @@ class SchemeSettings:
     viscosity: str
     artificial_viscosity: float = 0.02
     shifting: str = "none"
-    shifting_coefficient: float = 2.0
+    shifting_coefficient: float = 8.0
 
 
 def read_schemes(case: Path, physical: PhysicalSettings) -> SchemeSettings:
@@ -169,7 +169,7 @@ def read_schemes(case: Path, physical: PhysicalSettings) -> SchemeSettings:
         viscosity=r.word("viscosity", tuple(SCHEMES["viscosity"]), "morris"),
         artificial_viscosity=r.scalar("artificialViscosity", 0.02, positive=True),
         shifting=r.word("shifting", tuple(SCHEMES["shifting"]), "none"),
-        shifting_coefficient=r.scalar("shiftingCoefficient", 2.0, positive=True),
+        shifting_coefficient=r.scalar("shiftingCoefficient", 8.0, positive=True),
     )
     if s.viscosity == "artificial" and physical.mu > 0.0:
         raise r.error(

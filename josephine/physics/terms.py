@@ -118,8 +118,13 @@ class DeltaPlusShifting(NamedTuple):
     shift is whole for lambda_i > lambda_bulk, tangential, (I - n_i n_i) du_i, for
     lambda_surface <= lambda_i <= lambda_bulk, and zero below (splashes), with n_i the outward
     normal -B_i^-1 sum_j grad_w_ij V_j, normalised (the thresholds: josephine.physics.schemes).
-    The shift also gives the Taylor-Green vortex its viscous decay back: without viscosity
-    its mode decays at 0.53/s at 50 x 50 (disorder), at 0.10/s with C = 2.
+    Measured (C = 8, the default): a Taylor-Green vortex at 50 x 50 without viscosity decays
+    at 0.030/s instead of 0.53/s (disorder), and at Re 50 and 100 at 1.02 and 1.04 of 2 nu k^2
+    (1.17 and 1.53 without the shift; C = 16: 0.007/s, 0.99 and 0.99). In gravity waves it
+    does not help: a standing wave loses more (tests/validation/test_standing_wave.py), and
+    in the wave channel (1.75 Hz, 20 particles over the depth) the height two wavelengths out
+    is 0.82 of Biesel's over the established train and 0.78 to 15 s, against 0.85 and 0.72
+    without it.
 
     A particle that drifts carries its density and velocity to where the fields differ: they
     are corrected as seen from the moving position, d rho_i/dt += du_i . grad rho_i and

@@ -94,7 +94,8 @@ def use_threads(n: int, log) -> None:
     numba.set_num_threads(min(n, available) if n > 0 else available)
     log(
         f"Threads = {numba.get_num_threads()} (sphSolution nThreads {n}, 0 = all; "
-        f"OMP_WAIT_POLICY {os.environ.get('OMP_WAIT_POLICY', 'unset')})"
+        f"OMP_WAIT_POLICY {os.environ.get('OMP_WAIT_POLICY', 'unset')}, GOMP_SPINCOUNT "
+        f"{os.environ.get('GOMP_SPINCOUNT', 'unset')})"
     )
 
 
