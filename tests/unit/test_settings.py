@@ -142,8 +142,8 @@ def test_dambreak_tutorial(dambreak):
     assert [(f.name, f.type) for f in c.functions] == [("wallPressure", "probes")]
 
     assert s.schemes.kernel == "gaussian" and s.schemes.eps_over_dx == 1.33
-    assert s.schemes.density_flux == "rusanovHydrostatic" and s.schemes.viscosity == "morris"
-    assert s.schemes.shifting == "none"
+    assert s.schemes.density_flux == "rusanovHydrostatic" and s.schemes.viscosity == "artificial"
+    assert s.schemes.artificial_viscosity == 0.02 and s.schemes.shifting == "deltaPlus"
     assert s.schemes.density_flux_coefficient == 1.0
     assert s.solution.integrator == "rk4" and s.solution.n_threads == 0
     assert s.solution.viscous_number == 0.125 and s.solution.force_number == 0.25
