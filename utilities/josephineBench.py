@@ -10,7 +10,8 @@ ratios, not absolute figures taken on another day):
    evaluation (median of the repeats), particle interactions per second (PIPS) and the
    ratio to the C; the two checksums compared.
 2. The same evaluation with terms absent (viscosity and density flux None, so compiled out)
-   against present, and present with a zero coefficient.
+   against present, and present with a zero coefficient; and with the schemes beside the
+   paper's (artificial viscosity, delta-plus shifting, both), the cost of each.
 3. One whole rk4 step of a dam-break-like column in a tank with three slip walls, split into
    neighbour search, boundaries, right-hand side and the rest, the cost of one written
    time, and the peak memory per particle (in a fresh process).
