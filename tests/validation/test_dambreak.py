@@ -45,7 +45,7 @@ def check_pressure(scores: dict, t_ref_arrival: float, p_ref_plateau: float, rms
     # The issue's targets: arrival within 0.1 in t sqrt(g/H); plateau mean within 15 %.
     assert abs(s.arrival - t_ref_arrival) < 0.1, s
     assert abs(s.plateau / p_ref_plateau - 1) < 0.15, s
-    # RMS below PySPH's 0.43 at the same resolution (the issue's figure for scale).
+    # RMS below the bound the caller gives (PySPH reaches 0.43 at the same resolution).
     assert s.rms < rms_bound, s
 
 
@@ -57,8 +57,12 @@ def reference_measures():
 
 
 def test_wall_pressure_against_buchner(tmp_path):
+    """The tutorial's schemes (artificial viscosity and shifting) give an RMS of 0.185-0.187
+    at 0.192 H with maxCo 0.38, 0.40 and 0.42, where the paper's scheme gives 0.20 to 0.36
+    (the impact's spikes are chaotic): the bound is that spread with a margin, not the
+    issue's target of 0.10 (missed: the pressure dips after the impact, README)."""
     arrival, plateau = reference_measures()
-    check_pressure(run_tutorial(tmp_path, 40), arrival, plateau, rms_bound=0.43)
+    check_pressure(run_tutorial(tmp_path, 40), arrival, plateau, rms_bound=0.22)
 
 
 @pytest.mark.slow
