@@ -126,8 +126,7 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, shifting, dydt):
                     shifting, shift, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_j - rho_i, u_ij, v_ij
                 )
             pairs += m
-            speed_i = (ui * ui + vi * vi) ** 0.5
-            shift_x, shift_y, shift_rho, shift_u, shift_v = shifting_rates(shifting, shift, speed_i)
+            shift_x, shift_y, shift_rho, shift_u, shift_v = shifting_rates(shifting, shift, ui, vi)
             dydt[i, X] = ui + shift_x
             dydt[i, Y] = vi + shift_y
             dydt[i, U] = ax / rho_i + visc_x + g_x + shift_u

@@ -67,21 +67,26 @@ def delta_plus(schemes, physical, kernel, dx):
     )
 
 
+def absent(schemes, physical, kernel, dx):
+    """A term left out: compiled out of the pair loop."""
+    return None
+
+
 SCHEMES = {
     "densityFlux": {
         "rusanov": lambda s, p, k, dx: RusanovFlux(0.0, 0.0, s.density_flux_coefficient),
         "rusanovHydrostatic": lambda s, p, k, dx: RusanovFlux(
             p.gravity[0], p.gravity[1], s.density_flux_coefficient
         ),
-        "none": lambda s, p, k, dx: None,
+        "none": absent,
     },
     "viscosity": {
         "morris": morris,
         "monaghanCleary": monaghan_cleary,
         "artificial": artificial,
-        "none": lambda s, p, k, dx: None,
+        "none": absent,
     },
-    "shifting": {"none": lambda s, p, k, dx: None, "deltaPlus": delta_plus},
+    "shifting": {"none": absent, "deltaPlus": delta_plus},
 }
 
 

@@ -4,10 +4,10 @@ None.
 The pair loop calls `viscous_pair`, `density_flux_pair` and the `shifting_*` functions with
 whatever record the scene has. The `overload`s below choose the implementation from the
 record's type when numba types the loop, through one table per term (`VISCOUS_PAIR`,
-`DENSITY_FLUX_PAIR`): an absent term (None) compiles to nothing (no branch, no arithmetic, a
-different, smaller kernel), and a record with no entry in its table is a typing error, never
-another model's arithmetic. `josephine.physics.schemes` maps the names of system/sphSchemes to
-these records. References: `josephine/BIBLIOGRAPHY.md`.
+`DENSITY_FLUX_PAIR`, `SHIFTING`): an absent term (None) compiles to nothing (no branch, no
+arithmetic, a different, smaller kernel), and a record with no entry in its table is a typing
+error, never another model's arithmetic. `josephine.physics.schemes` maps the names of
+system/sphSchemes to these records. References: `josephine/BIBLIOGRAPHY.md`.
 """
 
 from __future__ import annotations
@@ -145,8 +145,7 @@ class DeltaPlusShifting(NamedTuple):
 
 def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij):
     """Viscous acceleration on i from j: returns (ax, ay); f = dw_dr_over_r(r2), x_dot_grad
-    = f r2. Implemented
-    by the overload, from `VISCOUS_PAIR`."""
+    = f r2. Implemented by the overload, from `VISCOUS_PAIR`."""
     raise NotImplementedError
 
 
@@ -223,9 +222,9 @@ def shifting_pair(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u_
     raise NotImplementedError
 
 
-def shifting_rates(shifting, sums, speed_i):
-    """(dx/dt, dy/dt, drho/dt, du/dt, dv/dt) that the shift adds to particle i, whose speed is
-    |u_i| = speed_i; zeros when absent."""
+def shifting_rates(shifting, sums, u_i, v_i):
+    """(dx/dt, dy/dt, drho/dt, du/dt, dv/dt) that the shift adds to particle i of velocity
+    (u_i, v_i); zeros when absent."""
     raise NotImplementedError
 
 
@@ -286,8 +285,8 @@ def delta_plus_shift(shifting, sums, speed_i):
     return du - normal * nx, dv - normal * ny
 
 
-def delta_plus_rates(shifting, sums, speed_i):
-    du, dv = delta_plus_shift(shifting, sums, speed_i)
+def delta_plus_rates(shifting, sums, u_i, v_i):
+    du, dv = delta_plus_shift(shifting, sums, (u_i * u_i + v_i * v_i) ** 0.5)
     # the fields seen from the shifted position: d f / dt += du . grad f
     return (
         du,
@@ -320,7 +319,7 @@ def _shifting_pair(shifting, sums, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_ji, u
 
 
 @overload(shifting_rates, inline="always")
-def _shifting_rates(shifting, sums, speed_i):
+def _shifting_rates(shifting, sums, u_i, v_i):
     if isinstance(shifting, types.NoneType):
-        return lambda shifting, sums, speed_i: (0.0, 0.0, 0.0, 0.0, 0.0)
+        return lambda shifting, sums, u_i, v_i: (0.0, 0.0, 0.0, 0.0, 0.0)
     return implementation(SHIFTING, shifting, "shifting")[2]

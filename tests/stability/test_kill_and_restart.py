@@ -41,21 +41,27 @@ def logged_times(case):
     ]
 
 
-def kill_mid_way(case, at):
-    """Start josephineSolver and SIGKILL it once a time after 0 is complete (its uniform/time
-    written) and its log has passed t = `at`; returns the last time it logged."""
+def start_solver(case, log):
+    """josephineSolver on the case in a process of its own, on one thread, its log written to
+    the open file `log` as it goes."""
     code = (
         "import sys; sys.argv[0] = 'josephineSolver'; "
         "import josephine.utilities.josephineSolver as m; m.entry()"
     )
-    env = {**os.environ, **ONE_THREAD, "PYTHONUNBUFFERED": "1"}  # the log as it goes
+    env = {**os.environ, **ONE_THREAD, "PYTHONUNBUFFERED": "1"}
+    return subprocess.Popen(
+        [sys.executable, "-c", code, "-case", str(case)],
+        stdout=log,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
+
+
+def kill_mid_way(case, at):
+    """Start josephineSolver and SIGKILL it once a time after 0 is complete (its uniform/time
+    written) and its log has passed t = `at`; returns the last time it logged."""
     with open(case / "log.killed", "w") as log:
-        process = subprocess.Popen(
-            [sys.executable, "-c", code, "-case", str(case)],
-            stdout=log,
-            stderr=subprocess.DEVNULL,
-            env=env,
-        )
+        process = start_solver(case, log)
         deadline = time.monotonic() + 120
         while len(list_times(case)) < 2 or max(logged_times(case), default=0.0) < at:
             assert process.poll() is None, "the run ended before it could be killed"
@@ -121,18 +127,8 @@ def test_killed_run_restarted_from_latest_time_matches_the_uninterrupted_run(tmp
 def interrupt_mid_way(case, signum):
     """Start josephineSolver, send it `signum` once a time after 0 is complete and the log has
     gone on past it; returns (exit status, log)."""
-    code = (
-        "import sys; sys.argv[0] = 'josephineSolver'; "
-        "import josephine.utilities.josephineSolver as m; m.entry()"
-    )
-    env = {**os.environ, **ONE_THREAD, "PYTHONUNBUFFERED": "1"}
     with open(case / "log.killed", "w") as log:
-        process = subprocess.Popen(
-            [sys.executable, "-c", code, "-case", str(case)],
-            stdout=log,
-            stderr=subprocess.DEVNULL,
-            env=env,
-        )
+        process = start_solver(case, log)
         deadline = time.monotonic() + 120
         while len(list_times(case)) < 2 or max(logged_times(case)) < 1.5 * list_times(case)[1][0]:
             assert process.poll() is None, "the run ended before it could be interrupted"
