@@ -13,10 +13,11 @@ __version__ = "0.1.0"
 # numba's OpenMP threads (libgomp) spin up to 300,000 times between the many short parallel
 # regions of a step before they sleep; two runs side by side then wait for each other's
 # spinning threads (a damBreak to 0.3 s with 2 threads: 9.8 s alone, 82 s each with two at
-# once, OMP_WAIT_POLICY=ACTIVE; 28 to 132 s at libgomp's default). A short spin keeps most of
-# the speed of a run alone and shares the cores: with GOMP_SPINCOUNT=3000, 10.7 to 13.5 s
-# alone and 22 to 24 s each with two (no spin, OMP_WAIT_POLICY=PASSIVE: 16.6 s either way).
-# It must be set before numba loads its OpenMP layer (at the first parallel kernel), hence
-# here; a user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is kept.
+# once with OMP_WAIT_POLICY=ACTIVE; at libgomp's default 28 s here, 132 s in issue 15). A
+# short spin keeps most of the speed of a run alone and shares the cores: with
+# GOMP_SPINCOUNT=3000, 10.7 to 13.5 s alone and 22 to 24 s each with two (no spin,
+# OMP_WAIT_POLICY=PASSIVE: 16.6 s either way). It must be set before numba loads its OpenMP
+# layer (at the first parallel kernel), hence here; a user's own OMP_WAIT_POLICY or
+# GOMP_SPINCOUNT is kept.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["GOMP_SPINCOUNT"] = "3000"
