@@ -22,3 +22,12 @@ __version__ = "0.1.0"
 # GOMP_SPINCOUNT is kept.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["GOMP_SPINCOUNT"] = "3000"
+
+# The one dense solve of a step, the immersed bodies' marker system (np.linalg.solve, tens to
+# hundreds of unknowns), gives results that change from run to run at round-off when
+# OpenBLAS splits it over threads (the plateWave tutorial to 0.1 s with 2 threads: two runs
+# differed by 1e-16 m in position, 2e-14 m/s in velocity; with one BLAS thread they are
+# bitwise equal). A run must repeat itself exactly (a restart, the serial and decomposed runs
+# compared), and a matrix that small gains nothing from threads: one, unless the user says.
+# Like the above, it must be set before numpy loads OpenBLAS, hence here.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")

@@ -59,7 +59,7 @@ from josephine.case.settings import PhysicalSettings, SchemeSettings
 from josephine.cli.args import ProgramArguments, real_number, run_program, whole_number
 from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import RungeKutta
-from josephine.integrators.timestep import TimeStepLimits
+from josephine.integrators.timestep import TimeStepLimits, state_extremes
 from josephine.io.particlefields import write_particles
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import build_neighbourhood
@@ -392,7 +392,7 @@ class SteppedCase:
         y = self.particles.y
         rk = self.rk
         self.derivative(y, self.t, rk.first_stage)
-        dt = min(self.limits.limits(y, rk.first_stage).values())
+        dt = min(self.limits.limits(*state_extremes(y, rk.first_stage)).values())
         np.copyto(self.last_good, y)
         rk.step(y, self.t, dt, self.derivative)
         self.t += dt

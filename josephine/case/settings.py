@@ -203,15 +203,18 @@ class SolutionSettings:
     | viscousNumber | dt <= viscousNumber eps^2 / nu                            | 0.125   |
     | forceNumber   | dt <= forceNumber sqrt(eps / max |du/dt|)                 | 0.25    |
     | nThreads      | threads of the numba kernels (0: NUMBA_NUM_THREADS)       | 0       |
+    | device        | cpu, or cuda: one NVIDIA GPU (`-device` overrides it)     | cpu     |
     """
 
     integrator: str
     viscous_number: float
     force_number: float
     n_threads: int
+    device: str
 
 
 def read_solution(case: Path) -> SolutionSettings:
+    from josephine.backends import DEVICES
     from josephine.integrators.runge_kutta import TABLEAUX
 
     r = read_dictionary(case, "system/sphSolution")
@@ -220,6 +223,7 @@ def read_solution(case: Path) -> SolutionSettings:
         viscous_number=r.scalar("viscousNumber", 0.125, positive=True),
         force_number=r.scalar("forceNumber", 0.25, positive=True),
         n_threads=r.integer("nThreads", 0, minimum=0),
+        device=r.word("device", DEVICES, "cpu"),
     )
     r.finish()
     return s

@@ -41,9 +41,9 @@ class TimeStepLimits:
     viscous_number: float
     force_number: float
 
-    def limits(self, y, dydt) -> dict[str, float]:
-        """Each limit (s) for the state y with derivative dydt."""
-        u_max, rho_max, a_max = state_extremes(y, dydt)
+    def limits(self, u_max: float, rho_max: float, a_max: float) -> dict[str, float]:
+        """Each limit (s) for a state of these extremes (`state_extremes` of the state and
+        its derivative, over all the particles of the run)."""
         c_max = self.c0 * (rho_max / self.rho0) ** 3
         out = {"acoustic": self.max_co * self.eps / (c_max + u_max)}
         if self.nu > 0.0:

@@ -5,6 +5,11 @@
     time step from the limits, Runge-Kutta step, immersed-boundary forcing, checks,
     particles re-sorted by cell, written times and log.
 
+What runs a step is the stepper of the run's device (`josephine.backends`: the processor's
+or one GPU's); what the steps decide for the whole run (the time step, the checks' verdict,
+the counts of the log) goes through the run's communicator
+(`josephine.parallel.communicator`: a serial run's returns its arguments).
+
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
 writing the last good state as a time directory. Ctrl-C (SIGINT) and SIGTERM stop the run at
 the end of the step under way (`StopRequests`); its log then ends with the time it reached,
@@ -23,23 +28,21 @@ from pathlib import Path
 
 import numpy as np
 
-from josephine.boundaries.ghosts import reflect_at_walls
-from josephine.boundaries.immersed import enforce_no_slip
-from josephine.boundaries.polylines import reflect_at_polylines
+from josephine.backends import make_stepper
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
 from josephine.errors import JosephineError, Terminated
-from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
 from josephine.io.timedirs import TimeNames, list_times, read_time_state
 from josephine.io.vtk import write_vtp
+from josephine.neighbours.celllist import Neighbourhood
+from josephine.parallel.communicator import Communicator, SerialCommunicator
 from josephine.particles.memory import SOLVER_BYTES, check_memory
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
 from josephine.simulation.checks import (
     check_start,
-    check_state,
     name_offending,
     offending_particles,
 )
@@ -140,17 +143,32 @@ class StopRequests:
             raise self.pending
 
 
-def run_case(case: Path, *, log=print, progress_stream=None) -> RunSummary:
-    """Run the case from its start time to endTime."""
+def run_case(
+    case: Path, *, log=print, progress_stream=None, device: str | None = None
+) -> RunSummary:
+    """Run the case from its start time to endTime, on `device` (None: the `device` of its
+    system/sphSolution)."""
     settings = read_case(case)
-    return Solver(settings, log=log, progress_stream=progress_stream).run()
+    return Solver(settings, log=log, progress_stream=progress_stream, device=device).run()
 
 
 class Solver:
-    def __init__(self, settings: CaseSettings, *, log=print, progress_stream=None):
+    """The time loop of a case: the run's `stepper` (`josephine.backends`) advances the
+    state, `comm` makes the global decisions."""
+
+    def __init__(
+        self,
+        settings: CaseSettings,
+        *,
+        log=print,
+        progress_stream=None,
+        device: str | None = None,
+        comm: Communicator | None = None,
+    ):
         self.settings = settings
         self.log = log
         self.progress_stream = progress_stream
+        self.comm = SerialCommunicator() if comm is None else comm
         parts = settings.particles
         path = settings.root / "system" / "particleDict"
         check_memory(parts.regions, parts.dx, SOLVER_BYTES, "josephineSolver", path)
@@ -199,7 +217,13 @@ class Solver:
         for fo in self.function_objects:
             fo.open(settings.root, folder.name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)
-        self.integrator = RungeKutta(settings.solution.integrator, self.particles.y.shape)
+        self.stepper = make_stepper(
+            device or settings.solution.device,
+            self.scene,
+            self.particles,
+            settings.solution.integrator,
+            log,
+        )
         self.pairs = 0
         # a restart continues with the step it stopped at, as the uninterrupted run would
         self.dt = c.delta_t if last_dt is None or last_dt <= 0.0 else last_dt
@@ -207,15 +231,12 @@ class Solver:
         self.reflections = 0
 
     # ----------------------------------------------------------------------------------------
-    def derivative(self, y, t, dydt):
-        pairs, nb = self.scene.derivative(y, self.particles.m, t, dydt)
-        self.pairs += pairs
-        self.last_neighbourhood = nb
-        return nb
-
-    def choose_dt(self, dydt) -> float:
+    def choose_dt(self) -> float:
+        """The step from the current time: the stability limits of the state and its first
+        stage (over the whole run), deltaT, the written and sampled times."""
         c = self.settings.control
-        limits = self.limits.limits(self.particles.y, dydt)
+        extremes = self.comm.max(np.array(self.stepper.extremes()))
+        limits = self.limits.limits(*(float(e) for e in extremes))  # floats: as the serial
         limit = min(limits.values())
         if c.adjust_time_step:
             # the first step is deltaT at most; then dt grows by 20 % a step at most
@@ -239,6 +260,7 @@ class Solver:
 
     def write(self) -> None:
         c = self.settings.control
+        self.stepper.to_host()
         name = self.names.name(self.t)
         folder = self.settings.root / name
         p = pressure_of(self.scene.eos, self.particles.y)
@@ -255,10 +277,16 @@ class Solver:
         )
         self.written.append(name)
 
-    def run_function_objects(self, nb) -> None:
-        for fo in self.function_objects:
-            if fo.schedule.due(self.t, self.step_index):
-                fo.execute(self.t, nb, self.scene, self.particles)
+    def run_function_objects(self, nb: Neighbourhood | None = None) -> None:
+        """The function objects due at the current time, on the state's neighbourhood `nb`
+        (None: the stepper's last, that of the state at the current time)."""
+        due = [fo for fo in self.function_objects if fo.schedule.due(self.t, self.step_index)]
+        if not due:
+            return
+        self.stepper.to_host()
+        nb = self.stepper.neighbourhood() if nb is None else nb
+        for fo in due:
+            fo.execute(self.t, nb, self.scene, self.particles)
 
     # ----------------------------------------------------------------------------------------
     def run(self) -> RunSummary:
@@ -273,7 +301,6 @@ class Solver:
         progress = Progress(end, self.t, stream=self.progress_stream)
         steps = 0
         interactions = 0
-        last_good = self.particles.y.copy()
         compiling = CompileWatch(self.log)
         compiling.install()
         with StopRequests() as stops:
@@ -281,8 +308,7 @@ class Solver:
                 while self.t < end * (1.0 - TIME_TOLERANCE):
                     step_wall = wallclock.perf_counter()
                     interactions += self.pairs
-                    self.pairs = 0
-                    self.advance(last_good)
+                    self.advance()
                     steps += 1
                     elapsed = wallclock.perf_counter() - step_wall
                     compiling.report()
@@ -301,6 +327,7 @@ class Solver:
                     progress.update(self.t)
                     stops.check()
                 # the function objects sample the final time too
+                self.stepper.to_host()
                 nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
                 self.run_function_objects(nb)
             except KeyboardInterrupt:
@@ -316,39 +343,40 @@ class Solver:
             steps, self.t, wall, interactions + self.pairs, self.written, self.reflections
         )
 
-    def advance(self, last_good: np.ndarray) -> None:
+    def advance(self) -> None:
         """One step from the current time: right-hand side at t (its neighbourhood serves the
         absorbing paddle's measurement and the function objects), time step, Runge-Kutta
-        stages, immersed-boundary forcing, checks, particles re-sorted by cell. `last_good`
-        receives the state at t, which a blow-up writes before it stops the run."""
-        rk = self.integrator
-        np.copyto(last_good, self.particles.y)
+        stages, immersed-boundary forcing, checks, particles re-sorted by cell. A blow-up
+        writes the state at t (the stepper's last good one) before it stops the run."""
+        stepper = self.stepper
         try:
-            nb = self.derivative(self.particles.y, self.t, rk.first_stage)
+            self.pairs = stepper.first_stage(self.t)
         except NeighbourSearchFailed as err:  # on the state at t itself
-            raise self.unstable(last_good, str(err), last_good, self.t) from None
+            raise self.unstable(str(err), stepper.last_good(), self.t) from None
         # the paddle's motion from t on; its position, velocity and acceleration at t, which
         # the first stage used, stay as they were (josephine.boundaries.absorption)
-        problem = self.scene.steer_wavemaker(nb, self.t)
-        if problem is not None:
-            raise self.unstable(last_good, problem, last_good, self.t)
-        self.run_function_objects(nb)
-        self.dt = self.choose_dt(rk.first_stage)
+        if self.scene.absorber is not None:
+            problem = self.scene.steer_wavemaker(stepper.neighbourhood(), self.t)
+            if problem is not None:
+                raise self.unstable(problem, stepper.last_good(), self.t)
+        self.run_function_objects()
+        self.dt = self.choose_dt()
         t_next = self.t + self.dt
         try:
-            rk.step(self.particles.y, self.t, self.dt, self.derivative)
+            self.pairs += stepper.step(self.t, self.dt)
         except NeighbourSearchFailed as err:  # on a stage of the step
-            raise self.unstable(last_good, str(err), rk.y_stage, t_next) from None
-        for body in self.scene.bodies:
-            enforce_no_slip(body, self.particles.y, self.particles.m, t_next, self.dt)
-        problem = check_state(self.particles.y, self.scene)
+            raise self.unstable(str(err), stepper.stage(), t_next) from None
+        stepper.enforce_no_slip(t_next, self.dt)
+        problem = stepper.check()
         if problem is None:
             problem = self.keep_inside_walls(t_next)
         if problem is not None:  # on the state the step reached
-            raise self.unstable(last_good, problem, self.particles.y, t_next)
+            stepper.to_host()
+            raise self.unstable(problem, self.particles.y, t_next)
+        self.pairs = self.comm.sum(self.pairs)
         self.t = t_next
         self.step_index += 1
-        self.sort_by_cell()
+        stepper.sort_by_cell()
 
     def interruption(self) -> str:
         """The last words of an interrupted run: the time reached, the last written time and
@@ -365,16 +393,12 @@ class Solver:
     def keep_inside_walls(self, t: float) -> str | None:
         """Reflect particles that crossed the walls (as they are at time t) by less than half
         a spacing; deeper is a blow-up, returned as its diagnosis."""
-        y = self.particles.y
-        depth = WALL_PENETRATION * self.scene.dx
-        n, deep, wall = reflect_at_walls(y, self.scene.walls_at(t), depth)
-        lines = self.scene.polylines_at(t)
-        if deep < 0 and lines is not None:
-            more, deep, wall = reflect_at_polylines(y, lines, depth)
-            n += more
-        self.reflections += n
+        n, deep, wall = self.stepper.keep_inside_walls(t, WALL_PENETRATION * self.scene.dx)
+        self.reflections += self.comm.sum(n)
         if deep < 0:
             return None
+        self.stepper.to_host()
+        y = self.particles.y
         name = self.scene.wall_names[wall]
         return (
             f"particle #{deep} (id {self.particles.id[deep]}) at ({y[deep, 0]:.5g}, "
@@ -382,27 +406,21 @@ class Solver:
             f"{WALL_PENETRATION:g} dx"
         )
 
-    def sort_by_cell(self) -> None:
-        """Re-sort the particles in the cell order of the last stage, for memory locality."""
-        order = self.last_neighbourhood.order
-        self.particles.reorder(order[order < len(self.particles)])
-
-    def unstable(
-        self, last_good: np.ndarray, problem: str, failed: np.ndarray, t_failed: float
-    ) -> UnstableRun:
-        """The diagnosis to raise when the step from the current time (state `last_good`)
-        failed with `problem` on the state `failed` at t_failed (t_failed = the current time:
-        the cell list or the absorbing paddle failed on last_good itself), after writing the
-        last good state as a time directory (unless that time is already written) and as
-        VTK/blowup_<time>.vtp, and the particles the diagnosis is about, in that same state,
-        as VTK/blowup_<time>_offending.vtp."""
+    def unstable(self, problem: str, failed: np.ndarray, t_failed: float) -> UnstableRun:
+        """The diagnosis to raise when the step from the current time (the stepper's last
+        good state) failed with `problem` on the state `failed` at t_failed (t_failed = the
+        current time: the cell list or the absorbing paddle failed on the last good state
+        itself), after writing the last good state as a time directory (unless that time is
+        already written) and as VTK/blowup_<time>.vtp, and the particles the diagnosis is
+        about, in that same state, as VTK/blowup_<time>_offending.vtp."""
         dt = self.dt
         t_good = self.t
         bad = offending_particles(
             problem, failed, self.scene, t_failed, WALL_PENETRATION * self.scene.dx
         )
-        good = last_good.copy()
-        self.particles.y = good
+        self.stepper.restore_last_good()
+        self.stepper.to_host()
+        good = self.particles.y
         try:
             if t_good != self.names.last_time:  # not yet written (nor the start time)
                 self.write()

@@ -188,8 +188,8 @@ def test_rk4_step_equals_the_cpu(case, schemes):
     stepper.step(T, dt)
     assert stepper.reflect_at_walls(scene.walls_at(T + dt), 0.5 * scene.dx) == reflected
     stepper.sort_by_cell()
-    out = copy.deepcopy(start)
-    stepper.to_host(out)
+    stepper.to_host()
+    out = stepper.particles
     # the same particles in the same (cell) order
     np.testing.assert_array_equal(out.id, particles.id)
     np.testing.assert_array_equal(out.m, particles.m)
@@ -231,8 +231,8 @@ def test_particles_put_back_across_the_walls_as_on_the_cpu():
     expected = reflect_at_walls(particles.y, walls, 0.5 * dx)
     assert expected == (8, -1, -1)
     assert stepper.reflect_at_walls(walls, 0.5 * dx) == expected
-    out = copy.deepcopy(particles)
-    stepper.to_host(out)
+    stepper.to_host()
+    out = stepper.particles
     # the walls are along the axes: every product by a normal's component is exact, so the
     # reflected positions and velocities are equal, not only close
     np.testing.assert_array_equal(out.y, particles.y)

@@ -6,7 +6,7 @@ sum), `celllist` (a counting sort by cell on the device, the CPU's row order), `
 right-hand side of eq. (4) in the gather form and the absorbing zone), `state` (Runge-Kutta
 stages, walls, re-sorting), `reductions` (prefix sums, time-step extremes, checks), `terms`
 (the optional terms dispatched on the device) and `stepper` (`CudaStepper`: the state kept
-on the device between steps, the object the time loop's backend seam will call).
+on the device between steps, behind the time loop's backend seam, `josephine.backends`).
 
 Under numba's CUDA simulator (`NUMBA_ENABLE_CUDASIM=1` before numba.cuda is first imported)
 the same kernels run as Python on the CPU, slowly: the tests use it where no GPU is at hand.
@@ -74,3 +74,32 @@ def no_device_message(reason: str) -> str:
         "(NUMBA_ENABLE_CUDASIM=1) runs the CUDA kernels on the processor too, far more "
         "slowly, for tests."
     )
+
+
+# What a case may hold that has no device version yet: (what, why the run is refused).
+NOT_ON_DEVICE = (
+    ("polylines", "polyline walls (type polyline) have no ghosts on the device yet"),
+    ("gradient_correction", "gradientCorrection kernel has no device version yet"),
+)
+
+
+def open_device(scene, log) -> None:
+    """Check that `scene` can run on the GPU (a device and its driver, nothing of
+    NOT_ON_DEVICE in the case) and log the device's name; a clear error where not."""
+    require_cuda()
+    for attribute, why in NOT_ON_DEVICE:
+        if getattr(scene, attribute) is not None:
+            raise JosephineError(
+                f"device cuda cannot run this case: {why}; run it with 'device cpu;' "
+                "(system/sphSolution) or '-device cpu'",
+                keyword="device",
+            )
+    from numba import cuda
+
+    if simulated():
+        log("Device = cuda: numba's CUDA simulator (the kernels run on the processor)")
+        return
+    device = cuda.get_current_device()
+    name = device.name.decode() if isinstance(device.name, bytes) else str(device.name)
+    major, minor = device.compute_capability
+    log(f"Device = cuda: {name} (compute capability {major}.{minor})")

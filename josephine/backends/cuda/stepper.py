@@ -1,21 +1,19 @@
-"""`CudaStepper`: the fluid's state kept on the GPU between steps, and a step's work on it.
+"""`CudaStepper`: the fluid's state kept on the GPU between steps, and a step's work on it,
+behind the calls of the backend seam (`josephine.backends`).
 
-What the time loop (`josephine.simulation.run.Solver.advance`) does in a step, and the call
-of the stepper that does it on the device; the backend seam is to make these the loop's calls
-(and the CPU's trivial versions of them):
-
-| the loop (run.py)                              | on the device                             |
-|------------------------------------------------|-------------------------------------------|
-| np.copyto(last_good, y); derivative(y, t, k1)  | pairs = first_stage(t)                    |
-| run_function_objects(nb) (when due)            | neighbourhood_to_host(), to_host(parts)   |
-| limits.limits(y, k1): state_extremes(y, k1)    | extremes() -> (max|u|, max rho, max|du/dt|) |
-| rk.step(y, t, dt, derivative)                  | pairs += step(t, dt)                      |
-| enforce_no_slip(body, y, m, t + dt, dt)        | (not on the device: to_host, from_host)   |
-| check_state(y, scene)                          | check_counts(rho_low, rho_high); the host |
-|                                                | diagnosis (check_state) only where not 0  |
-| reflect_at_walls(y, walls_at(t + dt), depth)   | reflect_at_walls(walls, depth)            |
-| sort_by_cell()                                 | sort_by_cell()                            |
-| write(), the blow-up's last good state         | to_host(particles), last_good_to_host()   |
+| the seam's call          | on the device                                               |
+|--------------------------|-------------------------------------------------------------|
+| first_stage(t)           | the state copied to the last good one; ghosts, cell list    |
+|                          | and eq. (4) by the kernels of this package                  |
+| neighbourhood()          | the cell list's work array copied to the host               |
+| extremes()               | the blocks' partial maxima reduced on the device            |
+| step(t, dt)              | the stages' combinations and right-hand sides               |
+| enforce_no_slip(t, dt)   | on the host (not on the device yet): the state copied there |
+|                          | and back, only where the case has bodies                    |
+| check()                  | counts of non-finite and out-of-bounds particles; the host  |
+|                          | diagnosis (`check_state`) only where one is not 0           |
+| keep_inside_walls(t, d)  | the planes' reflection, one thread a particle               |
+| sort_by_cell()           | a gather in the last stage's cell order                     |
 
 `first_stage` and `step` raise the CPU's `NeighbourSearchFailed` where the cell list fails.
 The host sees the state only through `to_host` (write and sample times) and the few numbers
@@ -23,7 +21,9 @@ above; each right-hand side reads back three (the ghosts' count, the cell list's
 the number of pairs), each reduction its blocks' partials.
 
 The scene's records are the CPU's (`Scene`: kernel, eos, gravity, viscosity, density_flux,
-shifting, absorbing_zone, walls_at(t)); an absent term (None) travels as NO_TERM.
+shifting, absorbing_zone, walls_at(t)); an absent term (None) travels as NO_TERM. Polyline
+walls and the kernel gradient correction have no device version yet (`open_device` refuses
+them).
 """
 
 from __future__ import annotations
@@ -38,9 +38,11 @@ from josephine.backends.cuda.reductions import InclusiveScan, Reductions
 from josephine.backends.cuda.rhs import absorb, evaluate_rhs
 from josephine.backends.cuda.state import combine, fluid_in_cell_order, gather, reflect
 from josephine.backends.cuda.terms import NO_TERM, device_record
+from josephine.boundaries.immersed import enforce_no_slip
 from josephine.integrators.runge_kutta import TABLEAUX
 from josephine.neighbours.celllist import Neighbourhood
 from josephine.particles.state import N_STATE, Particles
+from josephine.simulation.checks import DENSITY_BOUNDS, Diagnosis, check_state
 from josephine.simulation.scene import NeighbourSearchFailed
 
 
@@ -52,6 +54,7 @@ class CudaStepper:
 
     def __init__(self, scene, particles: Particles, integrator: str):
         self.scene = scene
+        self.particles = particles
         self.tableau = TABLEAUX[integrator]
         self.terms = tuple(
             device_record(r) for r in (scene.viscosity, scene.density_flux, scene.shifting)
@@ -69,7 +72,7 @@ class CudaStepper:
         self.y_sorted = cuda.device_array_like(self.y)
         self.m_sorted = cuda.device_array_like(self.m)
         self.rows_sorted = cuda.device_array_like(self.rows)
-        self.last_good = cuda.device_array_like(self.y)
+        self.y_good = cuda.device_array_like(self.y)
         self.stages = cuda.device_array((len(self.tableau.b), n, N_STATE))
         self.y_stage = cuda.device_array_like(self.y)
         self.fluid_order = cuda.device_array(n, np.int64)
@@ -109,7 +112,7 @@ class CudaStepper:
     def first_stage(self, t: float) -> int:
         """Keep the state at t as the last good one and evaluate the first stage there (the
         time step is chosen from it); returns the pair interactions."""
-        self.last_good.copy_to_device(self.y)
+        self.y_good.copy_to_device(self.y)
         return self.derivative(self.y, t, self.stages[0])
 
     def extremes(self) -> tuple[float, float, float]:
@@ -131,10 +134,23 @@ class CudaStepper:
         return pairs
 
     # -- after the step --------------------------------------------------------------------
+    def check(self) -> Diagnosis | None:
+        """None if the state is physical, else the host's diagnosis of it (`check_state`)."""
+        rho0 = self.scene.eos.rho0
+        counts = self.check_counts(DENSITY_BOUNDS[0] * rho0, DENSITY_BOUNDS[1] * rho0)
+        if counts == (0, 0):
+            return None
+        self.to_host()
+        return check_state(self.particles.y, self.scene)
+
     def check_counts(self, rho_low: float, rho_high: float) -> tuple[int, int]:
         """(particles with a value not finite, finite ones with rho outside [rho_low,
         rho_high]): where either is not 0 the host diagnoses the state (check_state)."""
         return self.reductions.check_counts(self.y, self.n, rho_low, rho_high)
+
+    def keep_inside_walls(self, t: float, max_depth: float) -> tuple[int, int, int]:
+        """The reflection safeguard at the planes as they are at time t (`reflect_at_walls`)."""
+        return self.reflect_at_walls(self.scene.walls_at(t), max_depth)
 
     def reflect_at_walls(self, walls, max_depth: float) -> tuple[int, int, int]:
         """As `josephine.boundaries.ghosts.reflect_at_walls` with the host `walls`: (number
@@ -166,25 +182,39 @@ class CudaStepper:
         self.m, self.m_sorted = self.m_sorted, self.m
         self.rows, self.rows_sorted = self.rows_sorted, self.rows
 
+    def enforce_no_slip(self, t: float, dt: float) -> None:
+        """The immersed bodies' forcing (`josephine.boundaries.immersed`), on the host."""
+        if not self.scene.bodies:
+            return
+        self.to_host()
+        for body in self.scene.bodies:
+            enforce_no_slip(body, self.particles.y, self.particles.m, t, dt)
+        self.y.copy_to_device(np.ascontiguousarray(self.particles.y))
+
     # -- copies to the host ----------------------------------------------------------------
-    def to_host(self, particles: Particles) -> None:
-        """Fill `particles` with the state on the device, in the device's (cell) order."""
+    def to_host(self) -> None:
+        """Fill the run's particles with the state on the device, in the device's (cell)
+        order."""
+        particles = self.particles
         rows = self.rows.copy_to_host()
         particles.y = self.y.copy_to_host()
         particles.m = self.m.copy_to_host()
         particles.id = self.host_id[rows]
         particles.kind = self.host_kind[rows]
 
-    def from_host(self, particles: Particles) -> None:
-        """Replace the state on the device by that of `particles` (in the order to_host gave
-        it: the immersed-boundary forcing, until it runs on the device)."""
-        self.y.copy_to_device(np.ascontiguousarray(particles.y))
-
-    def last_good_to_host(self) -> np.ndarray:
+    def last_good(self) -> np.ndarray:
         """The state at the start of the step (the one a blow-up writes)."""
-        return self.last_good.copy_to_host()
+        return self.y_good.copy_to_host()
 
-    def neighbourhood_to_host(self) -> Neighbourhood:
+    def restore_last_good(self) -> None:
+        """Make the state the one of the start of the step again (a blow-up writes it)."""
+        self.y.copy_to_device(self.y_good)
+
+    def stage(self) -> np.ndarray:
+        """The state of the last stage evaluated (a blow-up's diagnosis looks at it)."""
+        return self.y_stage.copy_to_host()
+
+    def neighbourhood(self) -> Neighbourhood:
         """The last right-hand side's neighbourhood in host memory (for function objects:
         after first_stage, before step)."""
         return neighbourhood_to_host(self.nb)
@@ -198,7 +228,7 @@ class CudaStepper:
             self.y_sorted,
             self.m_sorted,
             self.rows_sorted,
-            self.last_good,
+            self.y_good,
             self.stages,
             self.y_stage,
             self.fluid_order,

@@ -1,0 +1,157 @@
+"""The backend seam (`josephine.backends`) through josephineSolver: `device cuda` (or
+`-device cuda`) runs the same time loop as the processor, and gives the processor's answers.
+
+Where no GPU is at hand the CUDA runs go through numba's CUDA simulator
+(NUMBA_ENABLE_CUDASIM=1 in the solver's environment), the kernels then running as Python on
+the processor: about 20 s a step for the hundred particles here, hence two steps.
+"""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from casebuilder import run_program, tank_walls, write_case
+
+from josephine.io.functionobjectfiles import read_column_file
+from josephine.io.particlefields import read_particles
+from josephine.io.timedirs import list_times
+
+needs_numba_cuda = pytest.mark.skipif(
+    importlib.util.find_spec("numba_cuda") is None, reason="numba-cuda is not installed"
+)
+SIMULATOR = {"NUMBA_ENABLE_CUDASIM": "1", "NUMBA_NUM_THREADS": "1"}
+DT = 1e-4
+DEPTH, LENGTH, DX = 0.1, 0.4, 0.02
+
+
+def paddle_flume(root: Path) -> Path:
+    """A flume with an absorbing piston paddle (the paddle's measurement goes through the
+    seam's neighbourhood), an absorbing zone, an immersed circle (its forcing on the host),
+    a wave gauge, a probe and the circle's forces (sampled every step), two steps of DT."""
+    walls = tank_walls(LENGTH)
+    walls["left"]["motion"] = {
+        "type": "piston",
+        "amplitude": 0.01,
+        "frequency": 1.5,
+        "rampTime": 0.2,
+        "absorption": True,
+    }
+    every_step = {"writeControl": "timeStep", "writeInterval": 1}
+    functions = {
+        "gauges": {"type": "waveGauges", "x": [0.2], **every_step},
+        "probes": {
+            "type": "probes",
+            "fields": ["p", "U"],
+            "probeLocations": [[0.1, 0.05, 0]],
+            **every_step,
+        },
+        "cylinderForces": {"type": "forces", "bodies": ["cylinder"], **every_step},
+    }
+    return write_case(
+        root,
+        control={
+            "endTime": 2 * DT,
+            "deltaT": DT,
+            "adjustTimeStep": False,
+            "writeControl": "timeStep",
+            "writeInterval": 1,
+            "functions": functions,
+        },
+        particles={
+            "dx": DX,
+            "walls": walls,
+            "fluid": {"water": {"type": "box", "min": [0, 0, 0], "max": [LENGTH, DEPTH, 0]}},
+            "absorbingZone": {"end": LENGTH, "strength": 1},
+            "bodies": {"cylinder": {"type": "circle", "centre": [0.3, 0.05, 0], "radius": 0.02}},
+        },
+        schemes={"densityFlux": "rusanovHydrostatic", "densityFluxCoefficient": 0.1},
+        solution={"integrator": "rk4", "nThreads": 1},
+        physical={"rho0": 1000.0, "nu": 0.0, "maxVelocity": (9.81 * DEPTH) ** 0.5},
+    )
+
+
+def by_id(folder: Path) -> np.ndarray:
+    particles = read_particles(folder)
+    return particles.y[np.argsort(particles.id)]
+
+
+@needs_numba_cuda
+def test_device_cuda_gives_the_processors_run(tmp_path):
+    cpu = paddle_flume(tmp_path / "cpu")
+    gpu = paddle_flume(tmp_path / "gpu")
+    run_program("josephineParticles", cpu)
+    run_program("josephineParticles", gpu)
+    run_program("josephineSolver", cpu, env={"NUMBA_NUM_THREADS": "1"})
+    log = run_program("josephineSolver", gpu, "-device", "cuda", env=SIMULATOR).stdout
+    assert "Device = cuda" in log
+    cpu_times = [p.name for _, p in list_times(cpu)]
+    assert [p.name for _, p in list_times(gpu)] == cpu_times == ["0", "0.0001", "0.0002"]
+    # Each right-hand side sums the same neighbours in the same order on both (the device's
+    # cell list is a counting sort in the processor's row order); what may differ is the
+    # rounding of a fused multiply-add or of a library function (exp) on the device: 1e-18
+    # m/s was measured on velocities of 1e-5 m/s after two steps. The bound is a thousand
+    # units of round-off of the velocity scale g t and of rho0, positions a thousand of dx.
+    g_t = 9.81 * 2 * DT
+    bound = 1e3 * np.finfo(float).eps * np.array([DX, DX, g_t, g_t, 1000.0])
+    for name in cpu_times[1:]:
+        difference = np.abs(by_id(cpu / name) - by_id(gpu / name)).max(axis=0)
+        assert (difference <= bound).all(), (name, difference, bound)
+    for path in ("gauges/0/eta", "probes/0/p", "cylinderForces/0/force.dat"):
+        t_cpu, v_cpu = read_column_file(cpu / "postProcessing" / path)
+        t_gpu, v_gpu = read_column_file(gpu / "postProcessing" / path)
+        np.testing.assert_array_equal(t_gpu, t_cpu)
+        scale = np.abs(v_cpu).max()
+        # the probe's pressure and the force come from the state through sums of the same
+        # kind: the same relative round-off, of their scale
+        np.testing.assert_allclose(v_gpu, v_cpu, rtol=0, atol=1e3 * np.finfo(float).eps * scale)
+
+
+@needs_numba_cuda
+def test_a_case_the_device_cannot_run_is_refused_with_its_reason(tmp_path):
+    walls = tank_walls(0.2)
+    walls["slope"] = {
+        "type": "polyline",
+        "points": [[0.1, 0, 0], [0.2, 0.05, 0]],
+        "fluidSide": "left",
+    }
+    case = write_case(
+        tmp_path / "slope",
+        control={"endTime": DT, "deltaT": DT, "writeControl": "timeStep", "writeInterval": 1},
+        particles={
+            "dx": DX,
+            "walls": walls,
+            "fluid": {"water": {"type": "box", "min": [0, 0, 0], "max": [0.1, 0.04, 0]}},
+        },
+        solution={"integrator": "rk4", "device": "cuda"},
+    )
+    run_program("josephineParticles", case)
+    with pytest.raises(AssertionError) as failed:
+        run_program("josephineSolver", case, env=SIMULATOR)
+    message = str(failed.value)
+    assert "device cuda cannot run this case: polyline walls" in message
+    assert "Traceback" not in message
+
+
+def test_an_unknown_device_is_an_error_naming_the_choices(tmp_path):
+    case = write_case(
+        tmp_path / "tank",
+        control={"endTime": DT, "deltaT": DT, "writeControl": "timeStep", "writeInterval": 1},
+        particles={
+            "dx": DX,
+            "walls": tank_walls(0.2),
+            "fluid": {"water": {"type": "box", "min": [0, 0, 0], "max": [0.1, 0.04, 0]}},
+        },
+    )
+    run_program("josephineParticles", case)
+    with pytest.raises(AssertionError) as failed:
+        run_program("josephineSolver", case, "-device", "gpu")
+    assert "option '-device' expects one of cpu, cuda, found 'gpu'" in str(failed.value)
+    (case / "system" / "sphSolution").write_text(
+        (case / "system" / "sphSolution").read_text().replace("rk4;", "rk4;\ndevice opencl;")
+    )
+    with pytest.raises(AssertionError) as failed:
+        run_program("josephineSolver", case)
+    message = str(failed.value)
+    assert "sphSolution" in message and "device" in message and "cuda" in message
+    assert "Traceback" not in message
