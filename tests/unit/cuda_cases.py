@@ -97,7 +97,13 @@ def terms(names: dict, kernel, dx: float, mu: float = 1.0e-3) -> dict:
         density_flux_coefficient=0.1, artificial_viscosity=0.02, shifting_coefficient=8.0
     )
     physical = SimpleNamespace(mu=mu, rho0=RHO0, c0=C0, gravity=(0.0, -G))
-    chosen = {"viscosity": "morris", "densityFlux": "rusanov", "shifting": "none", **names}
+    chosen = {
+        "viscosity": "morris",
+        "densityFlux": "rusanov",
+        "shifting": "none",
+        "gradientCorrection": "none",
+        **names,
+    }
     return {key: SCHEMES[key][name](schemes, physical, kernel, dx) for key, name in chosen.items()}
 
 
@@ -117,6 +123,7 @@ def dam_break(names: dict | None = None, nx=16, ny=12, dx=0.0125):
         walls,
         ("left", "right", "bottom"),
         shifting=records["shifting"],
+        gradient_correction=records["gradientCorrection"],
     )
     return scene, fluid_block(nx, ny, dx, eos)
 
@@ -142,6 +149,7 @@ def piston_channel(names: dict | None = None, nx=24, ny=6, dx=0.02):
         piston=(0, PistonMotion(amplitude=0.02, frequency=1.5, ramp_time=1.0)),
         absorbing_zone=AbsorbingZone(2 * length / 3, length / 3, 1.0, 0.1),
         shifting=records["shifting"],
+        gradient_correction=records["gradientCorrection"],
     )
     return scene, fluid_block(nx, ny, dx, eos, x0=x0)
 

@@ -38,6 +38,7 @@ from numba import cuda  # noqa: E402
 
 from josephine.backends.cuda import simulated  # noqa: E402
 from josephine.backends.cuda.celllist import DeviceCellList, neighbourhood_to_host  # noqa: E402
+from josephine.backends.cuda.correction import DeviceCorrection  # noqa: E402
 from josephine.backends.cuda.ghosts import DeviceGhosts, DeviceWalls  # noqa: E402
 from josephine.backends.cuda.reductions import InclusiveScan, Reductions  # noqa: E402
 from josephine.backends.cuda.rhs import absorb, evaluate_rhs  # noqa: E402
@@ -46,6 +47,7 @@ from josephine.backends.cuda.terms import NO_TERM, device_record  # noqa: E402
 from josephine.boundaries.ghosts import make_ghosts, reflect_at_walls  # noqa: E402
 from josephine.integrators.timestep import state_extremes  # noqa: E402
 from josephine.neighbours.celllist import build_neighbourhood  # noqa: E402
+from josephine.physics.correction import correction_matrices  # noqa: E402
 from josephine.simulation.checks import DENSITY_BOUNDS, check_state  # noqa: E402
 
 # The schemes of system/sphSchemes each test runs with (keyword -> name; the paper's Morris
@@ -58,6 +60,7 @@ SCHEME_SETS = {
         "densityFlux": "rusanovHydrostatic",
     },
     "artificial, deltaPlus": {"viscosity": "artificial", "shifting": "deltaPlus"},
+    "gradient correction": {"gradientCorrection": "kernel", "densityFlux": "rusanovHydrostatic"},
 }
 CASES = {"damBreak": dam_break, "pistonChannel": piston_channel}
 # the piston in its start-up ramp: moving and accelerating
@@ -156,11 +159,20 @@ def test_rhs_equals_the_cpu(case, schemes):
     scene, particles = CASES[case](SCHEME_SETS[schemes])
     cpu = np.empty_like(particles.y)
     cpu_pairs, cpu_nb = scene.derivative(particles.y, particles.m, T, cpu)
-    _, nb, reductions = device_neighbourhood(scene, particles, T)
+    ghosts, nb, reductions = device_neighbourhood(scene, particles, T)
     dydt = cuda.device_array(particles.y.shape)
     pairs = cuda.device_array(nb.work.shape[0], np.int64)
     terms = tuple(device_record(r) for r in (scene.viscosity, scene.density_flux, scene.shifting))
-    evaluate_rhs(nb, scene.kernel, scene.gravity, terms, NO_TERM, dydt, pairs)
+    lmat = NO_TERM
+    if scene.gradient_correction is not None:
+        lmat = DeviceCorrection(scene.gradient_correction).matrices(nb, scene.kernel, ghosts)
+        cpu_ghosts, _ = cpu_neighbourhood(scene, particles, T)
+        expected = correction_matrices(cpu_nb, scene.kernel, scene.gradient_correction, cpu_ghosts)
+        # each entry of B^-1 from sums of some 80 terms of magnitude up to |B|: the rounding of
+        # two evaluations of such sums (2 (n + k) u), amplified by the inverse's condition
+        # (below 4 where the blend inverts: lambda >= 0.4 against |B| <= 1.5)
+        np.testing.assert_allclose(lmat.copy_to_host(), expected, rtol=0, atol=1e3 * ROUNDOFF)
+    evaluate_rhs(nb, scene.kernel, scene.gravity, terms, lmat, dydt, pairs)
     if scene.absorbing_zone is not None:
         absorb(scene.absorbing_zone, cuda.to_device(particles.y), dydt)
     assert reductions.total(pairs, nb.work.shape[0]) == cpu_pairs
@@ -169,7 +181,12 @@ def test_rhs_equals_the_cpu(case, schemes):
 
 @pytest.mark.parametrize(
     "case, schemes",
-    [("damBreak", "paper"), ("pistonChannel", "paper"), ("damBreak", "artificial, deltaPlus")],
+    [
+        ("damBreak", "paper"),
+        ("pistonChannel", "paper"),
+        ("damBreak", "artificial, deltaPlus"),
+        ("pistonChannel", "gradient correction"),
+    ],
 )
 def test_rk4_step_equals_the_cpu(case, schemes):
     scene, particles = CASES[case](SCHEME_SETS[schemes])
@@ -298,7 +315,9 @@ def launches(tmp_path_factory):
     return path, recorded
 
 
-@pytest.mark.parametrize("module", ["ghosts", "celllist", "reductions", "rhs", "state"])
+@pytest.mark.parametrize(
+    "module", ["ghosts", "celllist", "correction", "reductions", "rhs", "state"]
+)
 def test_kernels_compile_for_a_gpu(launches, module):
     """Each kernel as the step launches it, typed and compiled to PTX for an H100 by
     numba-cuda (in a process without the simulator): what the simulator cannot check."""

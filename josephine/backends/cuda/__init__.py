@@ -76,24 +76,16 @@ def no_device_message(reason: str) -> str:
     )
 
 
-# What a case may hold that has no device version yet: (what, why the run is refused).
-NOT_ON_DEVICE = (
-    ("polylines", "polyline walls (type polyline) have no ghosts on the device yet"),
-    ("gradient_correction", "gradientCorrection kernel has no device version yet"),
-)
-
-
 def open_device(scene, log) -> None:
-    """Check that `scene` can run on the GPU (a device and its driver, nothing of
-    NOT_ON_DEVICE in the case) and log the device's name; a clear error where not."""
+    """Check that `scene` can run on the GPU (a device and its driver; no polyline walls,
+    which have no ghosts on the device yet) and log the device's name; a clear error where
+    not."""
     require_cuda()
-    for attribute, why in NOT_ON_DEVICE:
-        if getattr(scene, attribute) is not None:
-            raise JosephineError(
-                f"device cuda cannot run this case: {why}; run it with 'device cpu;' "
-                "(system/sphSolution) or '-device cpu'",
-                keyword="device",
-            )
+    if scene.polylines is not None:
+        raise JosephineError(
+            "device cuda cannot run this case: polyline walls (type polyline) have no ghosts "
+            "on the device yet; run it with 'device cpu;' (system/sphSolution) or '-device cpu'"
+        )
     from numba import cuda
 
     if simulated():

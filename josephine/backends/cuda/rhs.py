@@ -32,7 +32,7 @@ from josephine.particles.state import RHO, U, V, X, Y
 
 
 @cuda.jit(device=True, inline="always")
-def _cell_of(nb, px, py):
+def cell_of(nb, px, py):
     """The (cx, cy) cell of a point, clamped to the grid (`celllist.cell_of`)."""
     cx = int((px - nb.x0) * nb.inv_cell)
     cy = int((py - nb.y0) * nb.inv_cell)
@@ -64,7 +64,7 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
     flux = 0.0
     shift = shifting_start(shifting)
     m = 0
-    cx, cy = _cell_of(nb, xi, yi)
+    cx, cy = cell_of(nb, xi, yi)
     for row in range(max(cy - 1, 0), min(cy + 1, nb.ncy - 1) + 1):
         start = nb.cell_start[row * nb.ncx + max(cx - 1, 0)]
         end = nb.cell_start[row * nb.ncx + min(cx + 1, nb.ncx - 1) + 1]
@@ -76,14 +76,16 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
                 continue
             m += 1
             f = dw_dr_over_r(kernel, r2)
-            gwx, gwy = corrected_gradient(correction, k, f * dx_ij, f * dy_ij)
+            gwx = f * dx_ij
+            gwy = f * dy_ij
             rho_j = work[j, WRHO]
             vol_j = work[j, WVOL]
             u_ij = ui - work[j, WU]
             v_ij = vi - work[j, WV]
             press = (p_i + work[j, WP]) * vol_j
-            ax -= press * gwx
-            ay -= press * gwy
+            pgx, pgy = corrected_gradient(correction, k, j, gwx, gwy)
+            ax -= press * pgx
+            ay -= press * pgy
             div += (u_ij * gwx + v_ij * gwy) * vol_j
             x_dot_grad = f * r2
             flux += density_flux_pair(
@@ -121,7 +123,8 @@ def evaluate_rhs(nb, kernel, gravity, terms, correction, dydt, pairs) -> None:
     `Neighbourhood` nb, and pairs[:rows] with each work row's neighbours (0 for ghosts).
 
     terms: the (viscosity, density_flux, shifting) records as kernels take them
-    (`terms.device_record`); correction: the kernel-gradient correction, NO_TERM for none.
+    (`terms.device_record`); correction: the kernel-gradient correction's matrices
+    (`josephine.backends.cuda.correction`), NO_TERM for none.
     """
     rows = nb.work.shape[0]
     _rhs[blocks(rows), THREADS](nb, kernel, gravity, terms, correction, dydt, pairs)

@@ -21,9 +21,8 @@ above; each right-hand side reads back three (the ghosts' count, the cell list's
 the number of pairs), each reduction its blocks' partials.
 
 The scene's records are the CPU's (`Scene`: kernel, eos, gravity, viscosity, density_flux,
-shifting, absorbing_zone, walls_at(t)); an absent term (None) travels as NO_TERM. Polyline
-walls and the kernel gradient correction have no device version yet (`open_device` refuses
-them).
+shifting, gradient_correction, absorbing_zone, walls_at(t)); an absent term (None) travels
+as NO_TERM. Polyline walls have no device version yet (`open_device` refuses them).
 """
 
 from __future__ import annotations
@@ -33,6 +32,7 @@ from numba import cuda
 
 from josephine.backends.cuda import THREADS
 from josephine.backends.cuda.celllist import DeviceCellList, neighbourhood_to_host
+from josephine.backends.cuda.correction import DeviceCorrection
 from josephine.backends.cuda.ghosts import DeviceGhosts, DeviceWalls
 from josephine.backends.cuda.reductions import InclusiveScan, Reductions
 from josephine.backends.cuda.rhs import absorb, evaluate_rhs
@@ -59,7 +59,9 @@ class CudaStepper:
         self.terms = tuple(
             device_record(r) for r in (scene.viscosity, scene.density_flux, scene.shifting)
         )
-        self.correction = NO_TERM  # the kernel-gradient correction's place (see terms.py)
+        self.correction = None
+        if scene.gradient_correction is not None:
+            self.correction = DeviceCorrection(scene.gradient_correction)
         self.gravity = (float(scene.gravity[0]), float(scene.gravity[1]))
         n = len(particles)
         self.n = n
@@ -103,7 +105,10 @@ class CudaStepper:
         if self.row_scratch.shape[0] < rows:
             self.row_scratch = cuda.device_array(rows + rows // 4 + THREADS, np.int64)
         pairs = self.row_scratch[:rows]
-        evaluate_rhs(nb, scene.kernel, self.gravity, self.terms, self.correction, dydt, pairs)
+        lmat = NO_TERM
+        if self.correction is not None:
+            lmat = self.correction.matrices(nb, scene.kernel, ghosts)
+        evaluate_rhs(nb, scene.kernel, self.gravity, self.terms, lmat, dydt, pairs)
         if scene.absorbing_zone is not None:
             absorb(scene.absorbing_zone, y, dydt)
         self.nb = nb
@@ -243,4 +248,6 @@ class CudaStepper:
             self.reductions.int_partial,
             *self.cells.buffers(),
         ]
+        if self.correction is not None:
+            arrays += [self.correction.lmat, self.correction.row_of]
         return int(sum(a.nbytes for a in arrays))

@@ -116,18 +116,22 @@ def shifting_rates(shifting, sums, u_i, v_i):
     return impl(shifting, sums, u_i, v_i)
 
 
-def corrected_gradient(correction, k, gwx, gwy):
-    """grad_w_ij as the pair loop uses it, for the particle of work row k.
+def corrected_gradient(lmat, k, j, gwx, gwy):
+    """The kernel gradient of work rows k and j as the pressure term takes it: corrected,
+    (L_k + L_j)/2 grad_w_kj, with lmat the matrices of `josephine.backends.cuda.correction`
+    (the CPU's `josephine.physics.terms.corrected_gradient`); grad_w_kj itself when lmat is
+    NO_TERM (no correction: compiled out). This body runs under the simulator; on a GPU the
+    overload below chooses when the kernel is typed."""
+    if isinstance(lmat, NoTerm):
+        return gwx, gwy
+    return _corrected(lmat, k, j, gwx, gwy)
 
-    The place of the kernel-gradient correction (the CPU's `josephine.physics.correction`:
-    per-work-row symmetric 2 x 2 matrices, (L_i + L_j)/2 on grad_w_ij in the pressure term
-    only): absent (NO_TERM) it is grad_w_ij itself. Its device version (the matrices'
-    pre-pass and the pressure term's use) is still to be written; until then a correction is
-    refused when the kernel is typed.
-    """
-    if not is_absent(numba.typeof(correction)):
-        raise TypeError("the kernel-gradient correction has no device implementation yet")
-    return gwx, gwy
+
+def _corrected(lmat, k, j, gwx, gwy):
+    l_xx = 0.5 * (lmat[k, 0] + lmat[j, 0])
+    l_xy = 0.5 * (lmat[k, 1] + lmat[j, 1])
+    l_yy = 0.5 * (lmat[k, 2] + lmat[j, 2])
+    return l_xx * gwx + l_xy * gwy, l_xy * gwx + l_yy * gwy
 
 
 # The typing-time choices (their parameters are the stubs', as numba's overload requires).
@@ -157,11 +161,11 @@ def _shifting_rates(shifting, sums, u_i, v_i):
 
 
 @overload(corrected_gradient, inline="always")
-def _corrected_gradient(correction, k, gwx, gwy):
-    if not is_absent(correction):
-        raise TypeError("the kernel-gradient correction has no device implementation yet")
+def _corrected_gradient(lmat, k, j, gwx, gwy):
+    if is_absent(lmat):
 
-    def uncorrected(correction, k, gwx, gwy):
-        return gwx, gwy
+        def uncorrected(lmat, k, j, gwx, gwy):
+            return gwx, gwy
 
-    return uncorrected
+        return uncorrected
+    return _corrected
