@@ -42,6 +42,7 @@ from josephine.backends.cuda.correction import DeviceCorrection  # noqa: E402
 from josephine.backends.cuda.ghosts import DeviceGhosts, DeviceWalls  # noqa: E402
 from josephine.backends.cuda.reductions import InclusiveScan, Reductions  # noqa: E402
 from josephine.backends.cuda.rhs import absorb, evaluate_rhs  # noqa: E402
+from josephine.backends.cuda.state import put_rows, rows_in_box, take_rows  # noqa: E402
 from josephine.backends.cuda.stepper import CudaStepper  # noqa: E402
 from josephine.backends.cuda.terms import NO_TERM, device_record  # noqa: E402
 from josephine.boundaries.ghosts import make_ghosts, reflect_at_walls  # noqa: E402
@@ -237,6 +238,30 @@ def test_reductions_equal_the_cpu():
     )
 
 
+def test_the_rows_near_a_body_are_those_the_cpu_forcing_reads():
+    """CudaStepper.enforce_no_slip copies to the host the rows in a body's box: the same
+    rows, in the same order, as enforce_no_slip's own strict test selects."""
+    y = np.random.default_rng(5).uniform(0.0, 1.0, size=(300, 5))
+    lo, hi = np.array([0.2, 0.3]), np.array([0.6, 0.5])
+    y[7, :2] = lo  # on the box's edge: outside (strict), as on the CPU
+    expected = np.flatnonzero(
+        (y[:, 0] > lo[0]) & (y[:, 0] < hi[0]) & (y[:, 1] > lo[1]) & (y[:, 1] < hi[1])
+    )
+    device_y = cuda.to_device(y)
+    flags = cuda.device_array(len(y), np.int64)
+    rows = cuda.device_array(len(y), np.int64)
+    count = rows_in_box(device_y, lo, hi, flags, InclusiveScan(), rows)
+    np.testing.assert_array_equal(rows[:count].copy_to_host(), expected)
+    y_near, m_near = cuda.device_array((count, 5)), cuda.device_array(count)
+    take_rows(device_y, cuda.to_device(np.arange(300.0)), rows[:count], y_near, m_near)
+    np.testing.assert_array_equal(y_near.copy_to_host(), y[expected])
+    np.testing.assert_array_equal(m_near.copy_to_host(), expected)
+    put_rows(device_y, rows[:count], cuda.to_device(-y[expected]))
+    changed = y.copy()
+    changed[expected] *= -1
+    np.testing.assert_array_equal(device_y.copy_to_host(), changed)
+
+
 def test_particles_put_back_across_the_walls_as_on_the_cpu():
     scene, particles = piston_channel()
     walls = scene.walls_at(T)
@@ -310,6 +335,14 @@ def launches(tmp_path_factory):
             stepper.check_counts(0.5 * scene.eos.rho0, 1.5 * scene.eos.rho0)
             stepper.reflect_at_walls(scene.walls_at(T), 0.5 * scene.dx)
             stepper.sort_by_cell()
+        # an immersed body's rows, as CudaStepper.enforce_no_slip launches them
+        rows = cuda.device_array(len(particles), np.int64)
+        count = rows_in_box(
+            stepper.y, (0.0, 0.0), (0.03, 0.03), stepper.row_scratch, stepper.scan, rows
+        )
+        y_near, m_near = cuda.device_array((count, 5)), cuda.device_array(count)
+        take_rows(stepper.y, stepper.m, rows[:count], y_near, m_near)
+        put_rows(stepper.y, rows[:count], y_near)
     path = tmp_path_factory.mktemp("ptx") / "launches.pkl"
     path.write_bytes(pickle.dumps(recorded))
     return path, recorded

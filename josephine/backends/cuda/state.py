@@ -1,7 +1,8 @@
 """Kernels on the fluid state between right-hand sides, one thread a particle: the
 Runge-Kutta stage sums (`josephine.integrators.runge_kutta._combine`), the particles put
-back across the walls (`josephine.boundaries.ghosts.reflect_at_walls`) and the re-sorting
-of the fluid by cell (`josephine.simulation.run.Solver.sort_by_cell`).
+back across the walls (`josephine.boundaries.ghosts.reflect_at_walls`), the re-sorting
+of the fluid by cell (`CpuStepper.sort_by_cell`), and the rows in a box (those an immersed
+body's forcing may change, copied to the host and back).
 """
 
 from __future__ import annotations
@@ -106,3 +107,61 @@ def fluid_in_cell_order(order, n_fluid: int, flags, scan, fluid_order) -> None:
 def gather(y, m, rows, permutation, y_out, m_out, rows_out) -> None:
     """y_out, m_out, rows_out = y, m, rows in the row order `permutation`, on the device."""
     _gather[blocks(y.shape[0]), THREADS](y, m, rows, permutation, y_out, m_out, rows_out)
+
+
+@cuda.jit(cache=True)
+def _in_box(y, lo_x, lo_y, hi_x, hi_y, flags):
+    """flags[i] = 1 where particle i is strictly inside the box (enforce_no_slip's test)."""
+    i = cuda.grid(1)
+    if i < y.shape[0]:
+        inside = lo_x < y[i, X] < hi_x and lo_y < y[i, Y] < hi_y
+        flags[i] = 1 if inside else 0
+
+
+@cuda.jit(cache=True)
+def _flagged_rows(scanned_flags, n, selected):
+    """selected[scanned_flags[i] - 1] = i for each flagged i (the flags' inclusive sums)."""
+    i = cuda.grid(1)
+    if i >= n:
+        return
+    before = scanned_flags[i - 1] if i > 0 else 0
+    if scanned_flags[i] > before:
+        selected[before] = i
+
+
+@cuda.jit(cache=True)
+def _take(y, m, rows, y_out, m_out):
+    q = cuda.grid(1)
+    if q < rows.shape[0]:
+        for c in range(y.shape[1]):
+            y_out[q, c] = y[rows[q], c]
+        m_out[q] = m[rows[q]]
+
+
+@cuda.jit(cache=True)
+def _put(y, rows, values):
+    q = cuda.grid(1)
+    if q < rows.shape[0]:
+        for c in range(y.shape[1]):
+            y[rows[q], c] = values[q, c]
+
+
+def rows_in_box(y, lo, hi, flags, scan, selected) -> int:
+    """selected[:count] = the rows of the device state y strictly inside the box (lo, hi),
+    in ascending order; returns count. flags: an int64 scratch at least as long as y."""
+    n = y.shape[0]
+    _in_box[blocks(n), THREADS](y, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), flags)
+    scan(flags, n)
+    count = int(flags[n - 1 : n].copy_to_host()[0]) if n else 0
+    _flagged_rows[blocks(n), THREADS](flags, n, selected)
+    return count
+
+
+def take_rows(y, m, rows, y_out, m_out) -> None:
+    """y_out, m_out = y[rows], m[rows] on the device."""
+    _take[blocks(rows.shape[0]), THREADS](y, m, rows, y_out, m_out)
+
+
+def put_rows(y, rows, values) -> None:
+    """y[rows] = values on the device."""
+    _put[blocks(rows.shape[0]), THREADS](y, rows, values)

@@ -8,8 +8,8 @@ behind the calls of the backend seam (`josephine.backends`).
 | neighbourhood()          | the cell list's work array copied to the host               |
 | extremes()               | the blocks' partial maxima reduced on the device            |
 | step(t, dt)              | the stages' combinations and right-hand sides               |
-| enforce_no_slip(t, dt)   | on the host (not on the device yet): the state copied there |
-|                          | and back, only where the case has bodies                    |
+| enforce_no_slip(t, dt)   | on the host (not on the device yet): the particles within   |
+|                          | reach of a body's markers copied there and back             |
 | check()                  | counts of non-finite and out-of-bounds particles; the host  |
 |                          | diagnosis (`check_state`) only where one is not 0           |
 | keep_inside_walls(t, d)  | the planes' reflection, one thread a particle               |
@@ -36,7 +36,15 @@ from josephine.backends.cuda.correction import DeviceCorrection
 from josephine.backends.cuda.ghosts import DeviceGhosts, DeviceWalls
 from josephine.backends.cuda.reductions import InclusiveScan, Reductions
 from josephine.backends.cuda.rhs import absorb, evaluate_rhs
-from josephine.backends.cuda.state import combine, fluid_in_cell_order, gather, reflect
+from josephine.backends.cuda.state import (
+    combine,
+    fluid_in_cell_order,
+    gather,
+    put_rows,
+    reflect,
+    rows_in_box,
+    take_rows,
+)
 from josephine.backends.cuda.terms import NO_TERM, device_record
 from josephine.boundaries.immersed import enforce_no_slip
 from josephine.integrators.runge_kutta import TABLEAUX
@@ -86,6 +94,7 @@ class CudaStepper:
         self.walls = DeviceWalls(len(scene.walls.point))
         self.cells = DeviceCellList(self.scan, self.reductions)
         self.row_scratch = cuda.device_array(THREADS, np.int64)  # pairs, then the fluid flags
+        self.near = cuda.device_array(n if scene.bodies else 0, np.int64)  # rows near a body
         self.nb: Neighbourhood | None = None
 
     # -- the right-hand side ---------------------------------------------------------------
@@ -188,13 +197,23 @@ class CudaStepper:
         self.rows, self.rows_sorted = self.rows_sorted, self.rows
 
     def enforce_no_slip(self, t: float, dt: float) -> None:
-        """The immersed bodies' forcing (`josephine.boundaries.immersed`), on the host."""
-        if not self.scene.bodies:
-            return
-        self.to_host()
+        """The immersed bodies' forcing (`josephine.boundaries.immersed`), on the host: for
+        each body, the particles within its markers' box and the transfers' reach (all that
+        `enforce_no_slip` may read or change, in their row order) copied there and back."""
         for body in self.scene.bodies:
-            enforce_no_slip(body, self.particles.y, self.particles.m, t, dt)
-        self.y.copy_to_device(np.ascontiguousarray(self.particles.y))
+            x_m = body.at(t)[0]
+            reach = body.weights.cutoff
+            lo, hi = x_m.min(axis=0) - reach, x_m.max(axis=0) + reach
+            flags = self.row_scratch[: self.n]
+            count = rows_in_box(self.y, lo, hi, flags, self.scan, self.near)
+            rows = self.near[:count]
+            y_near = cuda.device_array((count, N_STATE))
+            m_near = cuda.device_array(count)
+            take_rows(self.y, self.m, rows, y_near, m_near)
+            y_host = y_near.copy_to_host()
+            enforce_no_slip(body, y_host, m_near.copy_to_host(), t, dt)
+            y_near.copy_to_device(y_host)
+            put_rows(self.y, rows, y_near)
 
     # -- copies to the host ----------------------------------------------------------------
     def to_host(self) -> None:
@@ -240,6 +259,7 @@ class CudaStepper:
             self.reflected,
             self.deep_wall,
             self.row_scratch,
+            self.near,
             self.ghosts.counts,
             *self.ghosts.buffers,
             self.walls.buffer,
