@@ -52,6 +52,29 @@ class KernelGradientCorrection(NamedTuple):
     lambda_bulk: float
 
 
+@njit(inline="always", cache=True)
+def blended_inverse(b_xx, b_xy, b_yy, lambda_surface, lambda_bulk):
+    """(L_xx, L_xy, L_yy) of L = s B^-1 + (1 - s) I for the symmetric B = ((b_xx, b_xy),
+    (b_xy, b_yy)), s from its smallest eigenvalue (the module's blend)."""
+    lam = smallest_eigenvalue(b_xx, b_xy, b_yy)
+    s = min(max((lam - lambda_surface) / (lambda_bulk - lambda_surface), 0.0), 1.0)
+    if s > 0.0:
+        det = b_xx * b_yy - b_xy * b_xy
+        return s * b_yy / det + (1.0 - s), -s * b_xy / det, s * b_xx / det + (1.0 - s)
+    return 1.0, 0.0, 1.0
+
+
+@njit(inline="always", cache=True)
+def mirrored(r00, r01, r10, r11, a, b, c):
+    """(L_xx, L_xy, L_yy) of R L R^T, R = ((r00, r01), (r10, r11)), L = ((a, b), (b, c))
+    (scalars: the device kernels call it too)."""
+    t00 = r00 * a + r01 * b
+    t01 = r00 * b + r01 * c
+    t10 = r10 * a + r11 * b
+    t11 = r10 * b + r11 * c
+    return t00 * r00 + t01 * r01, t00 * r10 + t01 * r11, t10 * r10 + t11 * r11
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def correction_matrices(nb, kernel, correction, ghosts):
     """L of every row of the work array, as (L_xx, L_xy, L_yy) in an (n_rows, 3) array
@@ -62,7 +85,6 @@ def correction_matrices(nb, kernel, correction, ghosts):
     cut2 = kernel.cutoff2
     width = max_candidates(nb)
     lmat = np.empty((n, 3))
-    span = correction.lambda_bulk - correction.lambda_surface
     row_of = np.empty(n, np.int64)
     for b in prange((n + BLOCK - 1) // BLOCK):
         near = np.empty(width, np.int64)
@@ -83,35 +105,16 @@ def correction_matrices(nb, kernel, correction, ghosts):
                 b_xx += s * dx * dx
                 b_xy += s * dx * dy
                 b_yy += s * dy * dy
-            lam = smallest_eigenvalue(b_xx, b_xy, b_yy)
-            s = min(max((lam - correction.lambda_surface) / span, 0.0), 1.0)
-            if s > 0.0:
-                det = b_xx * b_yy - b_xy * b_xy
-                lmat[k, 0] = s * b_yy / det + (1.0 - s)
-                lmat[k, 1] = -s * b_xy / det
-                lmat[k, 2] = s * b_xx / det + (1.0 - s)
-            else:
-                lmat[k, 0] = 1.0
-                lmat[k, 1] = 0.0
-                lmat[k, 2] = 1.0
+            lmat[k, 0], lmat[k, 1], lmat[k, 2] = blended_inverse(
+                b_xx, b_xy, b_yy, correction.lambda_surface, correction.lambda_bulk
+            )
     for k in prange(n):
         g = nb.order[k] - nb.n_fluid
         if g < 0:
             continue
         src = row_of[ghosts.source[g]]
-        a, b, c = lmat[src, 0], lmat[src, 1], lmat[src, 2]
-        r00, r01, r10, r11 = (
-            ghosts.reflection[g, 0],
-            ghosts.reflection[g, 1],
-            ghosts.reflection[g, 2],
-            ghosts.reflection[g, 3],
+        r = ghosts.reflection
+        lmat[k, 0], lmat[k, 1], lmat[k, 2] = mirrored(
+            r[g, 0], r[g, 1], r[g, 2], r[g, 3], lmat[src, 0], lmat[src, 1], lmat[src, 2]
         )
-        # R L R^T
-        t00 = r00 * a + r01 * b
-        t01 = r00 * b + r01 * c
-        t10 = r10 * a + r11 * b
-        t11 = r10 * b + r11 * c
-        lmat[k, 0] = t00 * r00 + t01 * r01
-        lmat[k, 1] = t00 * r10 + t01 * r11
-        lmat[k, 2] = t10 * r10 + t11 * r11
     return lmat

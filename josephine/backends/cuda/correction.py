@@ -14,7 +14,7 @@ from josephine.backends.cuda import THREADS, blocks
 from josephine.backends.cuda.rhs import cell_of
 from josephine.kernels.gaussian import dw_dr_over_r
 from josephine.neighbours.celllist import WVOL, WX, WY
-from josephine.physics.terms import smallest_eigenvalue
+from josephine.physics.correction import blended_inverse, mirrored
 
 
 @cuda.jit(cache=True)
@@ -46,17 +46,9 @@ def _fluid_matrices(nb, kernel, lambda_surface, lambda_bulk, lmat, row_of):
             b_xx += s * dx * dx
             b_xy += s * dx * dy
             b_yy += s * dy * dy
-    lam = smallest_eigenvalue(b_xx, b_xy, b_yy)
-    s = min(max((lam - lambda_surface) / (lambda_bulk - lambda_surface), 0.0), 1.0)
-    if s > 0.0:
-        det = b_xx * b_yy - b_xy * b_xy
-        lmat[k, 0] = s * b_yy / det + (1.0 - s)
-        lmat[k, 1] = -s * b_xy / det
-        lmat[k, 2] = s * b_xx / det + (1.0 - s)
-    else:
-        lmat[k, 0] = 1.0
-        lmat[k, 1] = 0.0
-        lmat[k, 2] = 1.0
+    lmat[k, 0], lmat[k, 1], lmat[k, 2] = blended_inverse(
+        b_xx, b_xy, b_yy, lambda_surface, lambda_bulk
+    )
 
 
 @cuda.jit(cache=True)
@@ -68,16 +60,10 @@ def _ghost_matrices(nb, source, reflection, lmat, row_of):
     if g < 0:
         return
     src = row_of[source[g]]
-    a, b, c = lmat[src, 0], lmat[src, 1], lmat[src, 2]
-    r00, r01 = reflection[g, 0], reflection[g, 1]
-    r10, r11 = reflection[g, 2], reflection[g, 3]
-    t00 = r00 * a + r01 * b  # R L R^T
-    t01 = r00 * b + r01 * c
-    t10 = r10 * a + r11 * b
-    t11 = r10 * b + r11 * c
-    lmat[k, 0] = t00 * r00 + t01 * r01
-    lmat[k, 1] = t00 * r10 + t01 * r11
-    lmat[k, 2] = t10 * r10 + t11 * r11
+    r = reflection
+    lmat[k, 0], lmat[k, 1], lmat[k, 2] = mirrored(
+        r[g, 0], r[g, 1], r[g, 2], r[g, 3], lmat[src, 0], lmat[src, 1], lmat[src, 2]
+    )
 
 
 class DeviceCorrection:
