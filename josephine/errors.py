@@ -1,5 +1,6 @@
-"""The one exception type for mistakes a user can fix (bad input, missing files), and
-`Terminated`, SIGTERM as an exception.
+"""The one exception type for mistakes a user can fix (bad input, missing files), its
+`AgreedError` (raised on every rank of a decomposed run together), and `Terminated`, SIGTERM
+as an exception.
 
 Programs catch `JosephineError`, print its message and exit with status 1: a user never sees
 a traceback for bad input. Anything else that escapes is a bug in josephine.
@@ -47,6 +48,12 @@ class JosephineError(Exception):
         if self.keyword is not None and f"'{self.keyword}'" not in self.message:
             return f"{where}keyword '{self.keyword}': {self.message}"
         return f"{where}{self.message}"
+
+
+class AgreedError(JosephineError):
+    """An error that every rank of a decomposed run raises together, after they agreed on it
+    (`josephine.parallel.communicator`): rank 0 alone reports it, and no rank is left
+    waiting. In a serial run it is a JosephineError like any other."""
 
 
 class Terminated(KeyboardInterrupt):

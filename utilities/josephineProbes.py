@@ -12,14 +12,15 @@ from __future__ import annotations
 from josephine.cli.args import run_program
 from josephine.cli.overtimes import over_written_times
 from josephine.io.particlefields import read_particles
+from josephine.physics.interpolation import Sampler
 
 
 def sample(probes, t, folder, scene) -> None:
     particles = read_particles(folder)
     scene.load_time_state(folder)  # where the absorbing paddle was
-    nb = scene.neighbourhood(particles.y, particles.m, t)
+    sampler = Sampler(scene.neighbourhood(particles.y, particles.m, t), scene.kernel)
     for fo in probes:
-        fo.execute(t, nb, scene, particles)
+        fo.execute(t, sampler, scene, particles)
 
 
 def main() -> int:

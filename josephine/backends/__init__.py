@@ -1,7 +1,7 @@
 """The backend seam: what runs a step of the time loop (`josephine.simulation.run.Solver`),
 behind one object, a *stepper*, so that the loop is the same on the processor (`cpu`), on one
 NVIDIA GPU (`cuda`, numba's CUDA target, issue 18) and over MPI (issue 17: the same loop with
-the communicator's reductions between the calls).
+the communicator's reductions between the calls: `josephine.parallel.stepper`).
 
 A stepper holds the fluid's state from the start of a run and advances it; the loop reads
 the state on the host only through `to_host` (before writing a time or running a function
@@ -11,8 +11,9 @@ object) and the few numbers the calls return. Each call, in the order of a step:
 |----------------------------|--------------------------------------------------------------|
 | first_stage(t) -> pairs    | keep the state at t as the last good one, evaluate the first |
 |                            | Runge-Kutta stage there (ghosts, cell list, eq. 4)           |
-| neighbourhood()            | that stage's neighbourhood in host memory (function objects, |
-|                            | the absorbing paddle's measurement)                          |
+| sampler(t=None)            | what function objects and the absorbing paddle sample: that  |
+|                            | stage's neighbourhood in host memory (t: the state's at t)   |
+|                            | as a `josephine.physics.interpolation.Sampler`               |
 | extremes()                 | (max |u|, max rho, max |du/dt|) of the state and that stage  |
 |                            | (this process's particles: the loop reduces them globally)   |
 | step(t, dt) -> pairs       | the other stages and the combination: the state at t + dt    |

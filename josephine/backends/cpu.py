@@ -12,6 +12,7 @@ from josephine.integrators.runge_kutta import RungeKutta
 from josephine.integrators.timestep import state_extremes
 from josephine.neighbours.celllist import Neighbourhood
 from josephine.particles.state import Particles
+from josephine.physics.interpolation import Sampler
 from josephine.simulation.checks import Diagnosis, check_state
 
 
@@ -35,9 +36,13 @@ class CpuStepper:
         np.copyto(self._last_good, self.particles.y)
         return self.derivative(self.particles.y, t, self.rk.first_stage)
 
-    def neighbourhood(self) -> Neighbourhood:
-        """The neighbourhood of the last stage evaluated (after first_stage: the state at t)."""
-        return self.nb
+    def sampler(self, t: float | None = None) -> Sampler:
+        """What the function objects sample: the neighbourhood of the last stage evaluated
+        (after first_stage: the state at t), or (t given) the state's at t, built afresh."""
+        nb = self.nb
+        if t is not None:
+            nb = self.scene.neighbourhood(self.particles.y, self.particles.m, t)
+        return Sampler(nb, self.scene.kernel)
 
     def extremes(self) -> tuple[float, float, float]:
         return state_extremes(self.particles.y, self.rk.first_stage)

@@ -45,7 +45,8 @@ class Neighbourhood(NamedTuple):
 
 
 @njit(cache=True)
-def _bounds(y, ghosts):
+def particle_bounds(y, ghosts):
+    """(xmin, xmax, ymin, ymax) of the fluid and the ghosts; NaN if any is not finite."""
     xmin = ymin = np.inf
     xmax = ymax = -np.inf
     total = 0.0  # NaN if any coordinate is (min and max would pass NaN over)
@@ -66,24 +67,31 @@ def _bounds(y, ghosts):
     return xmin, xmax, ymin, ymax
 
 
-@njit(parallel=True, cache=True)
-def build_neighbourhood(y, m, ghosts, eos, cutoff):
-    """Bin the fluid state `y` (N, 5) with masses `m` and the `ghosts` in cells of side
-    `cutoff`, sort them by cell and fill the work array (pressure and sound speed from `eos`).
-
-    Returns (neighbourhood, ok); ok is False when the particles span more than
-    MAX_CELLS_PER_PARTICLE cells each (particles far from the rest or not finite), and the
-    neighbourhood is then empty.
-    """
-    n_fluid = y.shape[0]
-    n = n_fluid + ghosts.x.shape[0]
-    xmin, xmax, ymin, ymax = _bounds(y, ghosts)
+@njit(cache=True)
+def grid_fits(bounds, cutoff, n):
+    """Whether cells of side `cutoff` over `bounds` (xmin, xmax, ymin, ymax) make a grid a
+    cell list of `n` particles can hold: finite, at most MAX_CELLS_PER_PARTICLE cells each
+    (particles far from the rest or not finite otherwise)."""
+    xmin, xmax, ymin, ymax = bounds
     inv_cell = 1.0 / cutoff
     span_x = (xmax - xmin) * inv_cell
     span_y = (ymax - ymin) * inv_cell
     ok = np.isfinite(span_x) and np.isfinite(span_y)
-    ok = ok and (span_x + 1.0) * (span_y + 1.0) <= MAX_CELLS_PER_PARTICLE * n + 1024
-    if not ok:
+    return ok and (span_x + 1.0) * (span_y + 1.0) <= MAX_CELLS_PER_PARTICLE * n + 1024
+
+
+@njit(cache=True)
+def build_neighbourhood(y, m, ghosts, eos, cutoff):
+    """Bin the fluid state `y` (N, 5) with masses `m` and the `ghosts` in cells of side
+    `cutoff` over their own bounds, sort them by cell and fill the work array (pressure and
+    sound speed from `eos`).
+
+    Returns (neighbourhood, ok); ok is False when the grid does not fit (`grid_fits`), and
+    the neighbourhood is then empty.
+    """
+    n_fluid = y.shape[0]
+    bounds = particle_bounds(y, ghosts)
+    if not grid_fits(bounds, cutoff, n_fluid + ghosts.x.shape[0]):
         empty = Neighbourhood(
             np.empty((0, N_WORK)),
             np.empty(0, np.int64),
@@ -92,12 +100,25 @@ def build_neighbourhood(y, m, ghosts, eos, cutoff):
             0,
             0.0,
             0.0,
-            inv_cell,
+            1.0 / cutoff,
             n_fluid,
         )
         return empty, False
-    ncx = int(span_x) + 1
-    ncy = int(span_y) + 1
+    return neighbourhood_on_grid(y, m, ghosts, eos, cutoff, bounds), True
+
+
+@njit(parallel=True, cache=True)
+def neighbourhood_on_grid(y, m, ghosts, eos, cutoff, bounds):
+    """The neighbourhood of `build_neighbourhood` on the grid of cells of side `cutoff` from
+    the corner (xmin, ymin) of `bounds` (xmin, xmax, ymin, ymax), which must hold every
+    particle and fit (`grid_fits`): a decomposed run's ranks share the grid of all their
+    particles, so that each sums a particle's neighbours in the order of the whole run's."""
+    n_fluid = y.shape[0]
+    n = n_fluid + ghosts.x.shape[0]
+    xmin, xmax, ymin, ymax = bounds
+    inv_cell = 1.0 / cutoff
+    ncx = int((xmax - xmin) * inv_cell) + 1
+    ncy = int((ymax - ymin) * inv_cell) + 1
     cell = np.empty(n, np.int64)
     for i in prange(n):
         if i < n_fluid:
@@ -133,8 +154,7 @@ def build_neighbourhood(y, m, ghosts, eos, cutoff):
         work[k, WP] = pressure(eos, rho)
         work[k, WC] = sound_speed(eos, rho)
         work[k, WVOL] = mass / rho
-    nb = Neighbourhood(work, order, cell_start, ncx, ncy, xmin, ymin, inv_cell, n_fluid)
-    return nb, True
+    return Neighbourhood(work, order, cell_start, ncx, ncy, xmin, ymin, inv_cell, n_fluid)
 
 
 @njit(inline="always", cache=True)

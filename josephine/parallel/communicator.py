@@ -14,13 +14,17 @@ josephine/BIBLIOGRAPHY.md), imported when one is made, never in a serial run.
 | exchange                 | the float64 rows each source rank sent it (neighbour halos)  |
 | verdict                  | (rank, diagnosis) of the lowest rank that found a problem    |
 | stop_all_on_error        | a block whose unexpected exception on one rank ends all ranks |
+| agreement                | a block whose JosephineError on one rank every rank raises   |
 
 `verdict` is the stop everyone with this diagnosis collective: each rank passes its own
 check's diagnosis (or None) and all of them get the same answer, so all stop after the same
 step with the same message. A rank that stopped on its own would leave the others waiting
 forever in their next collective (with MPICH, busy: a rank that waits spins its core).
 `stop_all_on_error` is for what no check foresaw (a bug, a full disk on one rank): the
-exception is printed with the rank's number and MPI_Abort ends the job.
+exception is printed with the rank's number and MPI_Abort ends the job. `agreement` is for
+the mistakes a rank finds in its own files (a processor directory that lacks the start
+time): each rank runs the block, then all agree (`verdict`) and raise the lowest rank's error
+as an `AgreedError`, which rank 0 alone reports.
 
 Global decisions in the code today, each to go through this module when the time loop gets
 its backend seam (issue 17); until then the serial code makes them alone:
@@ -84,7 +88,7 @@ from collections.abc import Iterable, Iterator, Mapping
 
 import numpy as np
 
-from josephine.errors import JosephineError
+from josephine.errors import AgreedError, JosephineError
 
 MPI_MISSING = (
     "-parallel needs mpi4py and an MPI library: install them with "
@@ -141,6 +145,28 @@ class Communicator(ABC):
     @abstractmethod
     def stop_all_on_error(self) -> contextlib.AbstractContextManager:
         """A block in which an exception that escapes on one rank ends every rank."""
+
+    @contextlib.contextmanager
+    def agreement(self) -> Iterator[None]:
+        """A block that every rank runs, with no collective call inside, after which every
+        rank raises the JosephineError of the lowest rank that raised one as an
+        `AgreedError`: that rank its own (with its file, line and keyword), the others its
+        message, naming the rank."""
+        error = None
+        try:
+            yield
+        except JosephineError as err:
+            error = err
+        found = self.verdict(None if error is None else str(error))
+        if found is None:
+            return
+        rank, message = found
+        if rank == self.rank:
+            e = error
+            raise AgreedError(
+                e.message, file=e.file, line=e.line, column=e.column, keyword=e.keyword
+            ) from error
+        raise AgreedError(f"processor{rank}: {message}")
 
 
 class SerialCommunicator(Communicator):
@@ -267,10 +293,13 @@ class MPICommunicator(Communicator):
 
     @contextlib.contextmanager
     def stop_all_on_error(self) -> Iterator[None]:
-        """An exception (not Ctrl-C, which mpirun delivers to every rank) is printed with
-        the rank's number, a JosephineError as its message alone, then MPI_Abort ends all."""
+        """An exception (not Ctrl-C, which mpirun delivers to every rank, nor an AgreedError,
+        which every rank raises) is printed with the rank's number, a JosephineError as its
+        message alone, then MPI_Abort ends all."""
         try:
             yield
+        except AgreedError:
+            raise
         except Exception as err:
             if isinstance(err, JosephineError):
                 text = f"error: {err}"

@@ -9,7 +9,9 @@ Where the kernel sum sum_j eta V_j is below DRY_THRESHOLD the point is not in th
 the value is 0 (gauge pressure of the air, still air).
 
 `surface_heights` finds the free surface above given x from the same kernel sums: the wave
-gauges' method, which the absorbing paddle uses too.
+gauges' method, which the absorbing paddle uses too. Both sample a state through a `Sampler`
+(a decomposed run's samples each point on the rank that owns it:
+`josephine.parallel.stepper.DecomposedSampler`).
 """
 
 from __future__ import annotations
@@ -53,17 +55,38 @@ def interpolate(nb, kernel, points, columns, out):
     return sums
 
 
-def surface_heights(nb: Neighbourhood, kernel, xs: np.ndarray, step: float) -> np.ndarray:
+class Sampler:
+    """Kernel sums and interpolated fields at points of a state, from its neighbourhood `nb`
+    (fluid and ghosts) and the `kernel`: what the function objects and the absorbing paddle
+    read of the state."""
+
+    def __init__(self, nb: Neighbourhood, kernel):
+        self.nb = nb
+        self.kernel = kernel
+
+    def interpolate(self, points: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(the fields of the work array's `columns` at `points` (P, 2), (P, C); the kernel
+        sums there, (P,)), by `interpolate`."""
+        out = np.empty((len(points), len(columns)))
+        sums = interpolate(self.nb, self.kernel, points, columns, out)
+        return out, sums
+
+    def highest(self) -> float:
+        """The highest y of the work rows (fluid and ghosts), -inf where there are none."""
+        return float(self.nb.work[:, WY].max()) if len(self.nb.work) else -np.inf
+
+
+def surface_heights(sampler: Sampler, xs: np.ndarray, step: float) -> np.ndarray:
     """The height y of the free surface above each x of `xs` (m); nan where there is no water.
 
     Along the vertical through each x the kernel sum sum_j eta(x - x_j) V_j (fluid and ghosts)
     is sampled every `step` from y = 0 to the cut-off above the highest particle; it is 1
     inside the water and falls to 1/2 where the kernel's support is half in the water, which
     is taken as the surface: the highest crossing of DRY_THRESHOLD, linear between samples."""
-    top = nb.work[:, WY].max() + kernel.cutoff
+    top = sampler.highest() + sampler.kernel.cutoff
     heights = np.arange(0.0, top, step)
     points = np.column_stack([np.repeat(xs, len(heights)), np.tile(heights, len(xs))])
-    sums = interpolate(nb, kernel, points, np.empty(0, np.int64), np.empty((len(points), 0)))
+    sums = sampler.interpolate(points, np.empty(0, np.int64))[1]
     sums = sums.reshape(len(xs), len(heights))
     surface = np.full(len(xs), np.nan)
     for g, column in enumerate(sums):

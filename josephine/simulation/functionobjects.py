@@ -2,11 +2,12 @@
 runs, and what the post-processing programs do over written times with the same code.
 
 Each type reads its own keywords (a Usage table in its docstring), executes on its own
-schedule (`execute(t, nb, scene, particles)` with the state at time t and its neighbourhood)
-and writes under postProcessing/<name>/<startTime>/ (the vtk type: under VTK/). The types that
-write tables (probes, waveGauges, forces) hold them in `files`; opened `beside_records`, by the
-post-processing programs, they leave the run's records alone
-(`josephine.io.functionobjectfiles`).
+schedule (`execute(t, sampler, scene, particles)` with the state at time t and its
+`josephine.physics.interpolation.Sampler`) and writes under postProcessing/<name>/<startTime>/
+(the vtk type: under VTK/). The types that write tables (probes, waveGauges, forces) hold them
+in `files`; opened `beside_records`, by the post-processing programs, they leave the run's
+records alone (`josephine.io.functionobjectfiles`); not opened, they sample and write nothing
+(the ranks other than 0 of a decomposed run, which take part in the sampling's sums).
 """
 
 from __future__ import annotations
@@ -35,9 +36,9 @@ from josephine.io.vtk import (
     write_scene,
     write_vtp,
 )
-from josephine.neighbours.celllist import WP, WRHO, WU, WV, Neighbourhood
+from josephine.neighbours.celllist import WP, WRHO, WU, WV
 from josephine.physics.eos import pressure_of
-from josephine.physics.interpolation import interpolate, surface_heights
+from josephine.physics.interpolation import Sampler, surface_heights
 from josephine.simulation.scene import Scene
 from josephine.simulation.schedule import Schedule
 
@@ -92,9 +93,10 @@ class Probes:
             for f in self.fields
         }
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
-        values = np.empty((len(self.points), len(self.columns)))
-        interpolate(nb, scene.kernel, self.points, self.columns, values)
+    def execute(self, t: float, sampler: Sampler, scene: Scene, particles) -> None:
+        values = sampler.interpolate(self.points, self.columns)[0]
+        if not self.files:  # not opened: a decomposed run's rank other than 0
+            return
         q = 0
         for f in self.fields:
             width = len(PROBE_FIELDS[f])
@@ -155,11 +157,13 @@ class WaveGauges:
             )
         }
 
-    def elevations(self, nb: Neighbourhood, scene: Scene) -> np.ndarray:
-        return surface_heights(nb, scene.kernel, self.x, self.step) - self.level
+    def elevations(self, sampler: Sampler) -> np.ndarray:
+        return surface_heights(sampler, self.x, self.step) - self.level
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
-        self.files["eta"].append(t, list(self.elevations(nb, scene)))
+    def execute(self, t: float, sampler: Sampler, scene: Scene, particles) -> None:
+        eta = self.elevations(sampler)
+        if self.files:  # not opened: a decomposed run's rank other than 0
+            self.files["eta"].append(t, list(eta))
 
     def close(self) -> None:
         for f in self.files.values():
@@ -241,7 +245,7 @@ class Forces:
             for name, header in headers.items()
         }
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
+    def execute(self, t: float, sampler: Sampler, scene: Scene, particles) -> None:
         """Append the loads at time t from the bodies' marker forces (`ImmersedBody.force`);
         the moment is about CofR, or the first body's origin at t without one."""
         bodies = {b.name: b for b in scene.bodies}
@@ -380,7 +384,7 @@ class VTKOutput:
                 self.folder, self.case_name, [], drop_from=parse_time_name(start_time_name)
             )
 
-    def execute(self, t: float, nb: Neighbourhood, scene: Scene, particles) -> None:
+    def execute(self, t: float, sampler: Sampler, scene: Scene, particles) -> None:
         name = time_name(t, self.precision)
         file_name = f"{self.case_name}_{name}.vtp"
         write_vtp(

@@ -6,9 +6,12 @@
     particles re-sorted by cell, written times and log.
 
 What runs a step is the stepper of the run's device (`josephine.backends`: the processor's
-or one GPU's); what the steps decide for the whole run (the time step, the checks' verdict,
-the counts of the log) goes through the run's communicator
-(`josephine.parallel.communicator`: a serial run's returns its arguments).
+or one GPU's; on a decomposed run, `mpiexec -n N josephineSolver -parallel`, the processor's
+on this rank's subdomain: `josephine.parallel.stepper`); what the steps decide for the whole
+run (the start time, the time step, the checks' verdict, a stop request, the counts of the
+log) goes through the run's communicator (`josephine.parallel.communicator`: a serial run's
+returns its arguments). A decomposed run's rank reads and writes its own processorN/ times;
+rank 0 alone writes the function objects' records (and the log, by the caller's `log`).
 
 A run stops with a diagnosis (`UnstableRun`) when the state stops being physical, after
 writing the last good state as a time directory. Ctrl-C (SIGINT) and SIGTERM stop the run at
@@ -31,23 +34,25 @@ import numpy as np
 from josephine.backends import make_stepper
 from josephine.case.settings import CaseSettings, read_case
 from josephine.cli.log import Progress
-from josephine.errors import JosephineError, Terminated
+from josephine.errors import AgreedError, JosephineError, Terminated
 from josephine.integrators.timestep import TimeStepLimits
 from josephine.io.particlefields import read_particles, write_particles
+from josephine.io.processordirs import processor_dirs, read_subdomain
 from josephine.io.timedirs import TimeNames, list_times, read_time_state
 from josephine.io.vtk import write_vtp
-from josephine.neighbours.celllist import Neighbourhood
 from josephine.parallel.communicator import Communicator, SerialCommunicator
 from josephine.particles.memory import SOLVER_BYTES, check_memory
 from josephine.particles.state import Particles
 from josephine.physics.eos import pressure_of
+from josephine.physics.interpolation import Sampler
 from josephine.simulation.checks import (
+    Diagnosis,
     check_start,
     name_offending,
     offending_particles,
 )
 from josephine.simulation.compilewatch import CompileWatch
-from josephine.simulation.functionobjects import behind_walls, make_function_objects
+from josephine.simulation.functionobjects import VTKOutput, behind_walls, make_function_objects
 from josephine.simulation.scene import NeighbourSearchFailed, Scene
 from josephine.simulation.schedule import TIME_TOLERANCE, Schedule, stretch_over_sliver
 
@@ -56,8 +61,9 @@ from josephine.simulation.schedule import TIME_TOLERANCE, Schedule, stretch_over
 WALL_PENETRATION = 0.5
 
 
-class UnstableRun(JosephineError):
-    """The run stopped because the state became unphysical; the message is the diagnosis."""
+class UnstableRun(AgreedError):
+    """The run stopped because the state became unphysical; the message is the diagnosis
+    (every rank of a decomposed run stops with it together)."""
 
 
 @dataclass
@@ -70,14 +76,14 @@ class RunSummary:
     wall_reflections: int
 
 
-def start_time(s: CaseSettings) -> tuple[float, Path]:
-    """The time a run starts from and its folder (startFrom latestTime or startTime)."""
-    times = list_times(s.root)
+def start_time(s: CaseSettings, root: Path | None = None) -> tuple[float, Path]:
+    """The time a run starts from and its folder (startFrom latestTime or startTime), among
+    the time directories of `root` (None: the case's; a decomposed run's: its processorN/)."""
+    root = s.root if root is None else root
+    times = list_times(root)
     if not times:
-        raise JosephineError(
-            f"case '{s.root}' has no time directory: run josephineParticles first",
-            file=str(s.root),
-        )
+        before = "josephineParticles" if root == s.root else "josephineDecompose"
+        raise JosephineError(f"'{root}' has no time directory: run {before} first", file=str(root))
     if s.control.start_from == "latestTime":
         return times[-1]
     for t, path in times:
@@ -137,24 +143,52 @@ class StopRequests:
             raise self.pending
         self.pending = self.SIGNALS[signum]
 
-    def check(self) -> None:
-        """Raise the stop requested since the last check, if any."""
-        if self.pending is not None:
-            raise self.pending
+    def check(self, comm: Communicator) -> None:
+        """Raise the stop requested since the last check, if any; on every rank where one
+        rank has one (mpirun forwards a signal to every rank, but they may see it at
+        different steps), so that all stop after the same step."""
+        if comm.max(self.pending is not None):
+            raise self.pending or KeyboardInterrupt
 
 
 def run_case(
-    case: Path, *, log=print, progress_stream=None, device: str | None = None
+    case: Path,
+    *,
+    log=print,
+    progress_stream=None,
+    device: str | None = None,
+    comm: Communicator | None = None,
 ) -> RunSummary:
     """Run the case from its start time to endTime, on `device` (None: the `device` of its
-    system/sphSolution)."""
-    settings = read_case(case)
-    return Solver(settings, log=log, progress_stream=progress_stream, device=device).run()
+    system/sphSolution); with `comm`, decomposed (see `Solver`)."""
+    with (comm or SerialCommunicator()).agreement():
+        settings = read_case(case)
+    return Solver(
+        settings, log=log, progress_stream=progress_stream, device=device, comm=comm
+    ).run()
+
+
+def open_subdomain(settings: CaseSettings, comm: Communicator):
+    """(this rank's processorN/ folder, the decomposition) of a decomposed case, checked
+    against the number of ranks."""
+    folders = processor_dirs(settings.root)
+    if len(folders) != comm.size:
+        raise JosephineError(
+            f"case '{settings.root}' is decomposed into {len(folders)} subdomains "
+            f"(processor0 to processor{len(folders) - 1}) but the run has {comm.size} MPI "
+            f"ranks: run 'mpiexec -n {len(folders)} josephineSolver -parallel', or "
+            "josephineDecompose -force with numberOfSubdomains "
+            f"{comm.size} in system/decomposeParDict",
+            file=str(settings.root / "system/decomposeParDict"),
+        )
+    return folders[comm.rank], read_subdomain(folders[comm.rank])[2]
 
 
 class Solver:
     """The time loop of a case: the run's `stepper` (`josephine.backends`) advances the
-    state, `comm` makes the global decisions."""
+    state, `comm` makes the global decisions. With `comm` given the case is decomposed
+    (josephineDecompose): each rank runs its processorN/ (its own times) and the stepper of
+    its subdomain (`josephine.parallel.stepper`); without, the case runs whole."""
 
     def __init__(
         self,
@@ -168,6 +202,7 @@ class Solver:
         self.settings = settings
         self.log = log
         self.progress_stream = progress_stream
+        decomposed = comm is not None
         self.comm = SerialCommunicator() if comm is None else comm
         parts = settings.particles
         path = settings.root / "system" / "particleDict"
@@ -175,24 +210,39 @@ class Solver:
         use_threads(settings.solution.n_threads, log)
         self.scene = Scene.from_settings(settings)
         c = settings.control
-        self.t, folder = start_time(settings)
-        exact_t, self.step_index, last_dt = read_time_state(folder)
-        if exact_t is not None:
-            self.t = exact_t
-        self.particles: Particles = read_particles(folder)
-        y = self.particles.y
-        problem = check_start(
-            y, self.scene.wall_distances(y, self.t), self.scene.wall_names, self.particles.id
-        )
-        if problem is not None:
-            raise JosephineError(
-                f"the particles of time '{folder.name}' cannot start a run: {problem}. Check the "
-                "fluid regions of system/particleDict and rerun josephineParticles",
-                file=str(folder / "x"),
+        with self.comm.agreement():
+            self.times_root, decomposition = settings.root, None
+            if decomposed:
+                self.times_root, decomposition = open_subdomain(settings, self.comm)
+            self.t, folder = start_time(settings, self.times_root)
+            exact_t, self.step_index, last_dt = read_time_state(folder)
+            if exact_t is not None:
+                self.t = exact_t
+            self.particles: Particles = read_particles(folder)
+            # the forcing of the step that ended at the start time and the absorbing
+            # paddle's state, as the uninterrupted run had them
+            self.scene.load_time_state(folder)
+        starts = self.comm.allgather(folder.name)
+        if len(set(starts)) > 1:  # a rank killed while writing leaves a time the others have
+            raise AgreedError(
+                f"the processor directories start from different times: "
+                f"{', '.join(f'processor{r} {name}' for r, name in enumerate(starts))}; "
+                "remove the incomplete latest time or set startFrom startTime",
+                file=str(settings.root / "system/controlDict"),
+                keyword="startFrom",
             )
-        # the forcing of the step that ended at the start time and the absorbing paddle's
-        # state, as the uninterrupted run had them
-        self.scene.load_time_state(folder)
+        y = self.particles.y
+        with self.comm.agreement():
+            problem = check_start(
+                y, self.scene.wall_distances(y, self.t), self.scene.wall_names, self.particles.id
+            )
+            if problem is not None:
+                raise JosephineError(
+                    f"the particles of time '{folder.name}' cannot start a run: {problem}. "
+                    "Check the fluid regions of system/particleDict and rerun "
+                    "josephineParticles",
+                    file=str(folder / "x"),
+                )
         absorber = self.scene.absorber
         if absorber is not None and absorber.mean_error is None and self.t > 0.0:
             log(
@@ -211,19 +261,36 @@ class Solver:
         self.start_name = folder.name
         self.names = TimeNames(c.time_precision, self.t, folder.name, log)
         self.function_objects = make_function_objects(c.functions, settings.particles)
+        if decomposed and any(isinstance(fo, VTKOutput) for fo in self.function_objects):
+            raise AgreedError(
+                "the vtk function object is not supported on a decomposed run yet: remove it "
+                "and run josephineReconstruct, then josephineToVTK",
+                file=str(settings.root / "system/controlDict"),
+                keyword="functions",
+            )
         walls, lines = self.scene.walls_at(self.t), self.scene.polylines_at(self.t)
         for warning in behind_walls(self.function_objects, walls, self.scene.wall_names, lines):
             log(f"Warning: {warning}")
-        for fo in self.function_objects:
-            fo.open(settings.root, folder.name)
+        if self.comm.rank == 0:  # the others sample with it and write nothing
+            for fo in self.function_objects:
+                fo.open(settings.root, folder.name)
         self.write_schedule = Schedule(c.write_control, c.write_interval)
-        self.stepper = make_stepper(
-            device or settings.solution.device,
-            self.scene,
-            self.particles,
-            settings.solution.integrator,
-            log,
-        )
+        device = device or settings.solution.device
+        integrator = settings.solution.integrator
+        if decomposed:
+            if device != "cpu":
+                raise AgreedError(
+                    f"a decomposed run steps on the processor, not on device '{device}'",
+                    file=str(settings.root / "system/sphSolution"),
+                    keyword="device",
+                )
+            from josephine.parallel.stepper import DecomposedStepper
+
+            self.stepper = DecomposedStepper(
+                self.scene, self.particles, integrator, self.comm, decomposition
+            )
+        else:
+            self.stepper = make_stepper(device, self.scene, self.particles, integrator, log)
         self.pairs = 0
         # a restart continues with the step it stopped at, as the uninterrupted run would
         self.dt = c.delta_t if last_dt is None or last_dt <= 0.0 else last_dt
@@ -262,7 +329,7 @@ class Solver:
         c = self.settings.control
         self.stepper.to_host()
         name = self.names.name(self.t)
-        folder = self.settings.root / name
+        folder = self.times_root / name
         p = pressure_of(self.scene.eos, self.particles.y)
         write_particles(
             folder,
@@ -277,23 +344,23 @@ class Solver:
         )
         self.written.append(name)
 
-    def run_function_objects(self, nb: Neighbourhood | None = None) -> None:
-        """The function objects due at the current time, on the state's neighbourhood `nb`
-        (None: the stepper's last, that of the state at the current time)."""
+    def run_function_objects(self, sampler: Sampler | None = None) -> None:
+        """The function objects due at the current time, on the state's `sampler` (None: the
+        stepper's last, that of the state at the current time)."""
         due = [fo for fo in self.function_objects if fo.schedule.due(self.t, self.step_index)]
         if not due:
             return
         self.stepper.to_host()
-        nb = self.stepper.neighbourhood() if nb is None else nb
+        sampler = self.stepper.sampler() if sampler is None else sampler
         for fo in due:
-            fo.execute(self.t, nb, self.scene, self.particles)
+            fo.execute(self.t, sampler, self.scene, self.particles)
 
     # ----------------------------------------------------------------------------------------
     def run(self) -> RunSummary:
         c = self.settings.control
         end = c.end_time
         t0_wall = wallclock.perf_counter()
-        n = len(self.particles)
+        n = self.comm.sum(len(self.particles))
         self.log(f"Starting time loop at t = {self.t:.6g} s with {n} particles\n")
         self.write_schedule.start(self.t)
         for fo in self.function_objects:
@@ -325,11 +392,9 @@ class Solver:
                     ):
                         self.write()
                     progress.update(self.t)
-                    stops.check()
+                    stops.check(self.comm)
                 # the function objects sample the final time too
-                self.stepper.to_host()
-                nb = self.scene.neighbourhood(self.particles.y, self.particles.m, self.t)
-                self.run_function_objects(nb)
+                self.run_function_objects(self.stepper.sampler(self.t))
             except KeyboardInterrupt:
                 self.log(self.interruption())
                 raise
@@ -356,7 +421,7 @@ class Solver:
         # the paddle's motion from t on; its position, velocity and acceleration at t, which
         # the first stage used, stay as they were (josephine.boundaries.absorption)
         if self.scene.absorber is not None:
-            problem = self.scene.steer_wavemaker(stepper.neighbourhood(), self.t)
+            problem = self.scene.steer_wavemaker(stepper.sampler(), self.t)
             if problem is not None:
                 raise self.unstable(problem, stepper.last_good(), self.t)
         self.run_function_objects()
@@ -367,9 +432,9 @@ class Solver:
         except NeighbourSearchFailed as err:  # on a stage of the step
             raise self.unstable(str(err), stepper.stage(), t_next) from None
         stepper.enforce_no_slip(t_next, self.dt)
-        problem = stepper.check()
+        problem = self.agreed(stepper.check())
         if problem is None:
-            problem = self.keep_inside_walls(t_next)
+            problem = self.agreed(self.keep_inside_walls(t_next))
         if problem is not None:  # on the state the step reached
             stepper.to_host()
             raise self.unstable(problem, self.particles.y, t_next)
@@ -377,6 +442,17 @@ class Solver:
         self.t = t_next
         self.step_index += 1
         stepper.sort_by_cell()
+
+    def agreed(self, problem: str | None) -> str | None:
+        """The problem (or None) that every rank stops with: the lowest rank's (`verdict`),
+        on that rank as it found it, on the others its message naming the rank."""
+        found = self.comm.verdict(None if problem is None else str(problem))
+        if found is None:
+            return None
+        rank, message = found
+        if rank == self.comm.rank:
+            return problem
+        return Diagnosis(f"{message} (on processor{rank})", [])
 
     def interruption(self) -> str:
         """The last words of an interrupted run: the time reached, the last written time and
@@ -412,7 +488,8 @@ class Solver:
         current time: the cell list or the absorbing paddle failed on the last good state
         itself), after writing the last good state as a time directory (unless that time is
         already written) and as VTK/blowup_<time>.vtp, and the particles the diagnosis is
-        about, in that same state, as VTK/blowup_<time>_offending.vtp."""
+        about, in that same state, as VTK/blowup_<time>_offending.vtp (a decomposed run's
+        ranks: in their processorN/, the particles they own)."""
         dt = self.dt
         t_good = self.t
         bad = offending_particles(
@@ -421,28 +498,38 @@ class Solver:
         self.stepper.restore_last_good()
         self.stepper.to_host()
         good = self.particles.y
+        # where the files are, from the case: processor*/ for a decomposed run's
+        where = "" if self.times_root == self.settings.root else "processor*/"
         try:
             if t_good != self.names.last_time:  # not yet written (nor the start time)
                 self.write()
-            kept = f"The last good state (t = {t_good:.6g} s) is in '{self.names.last_name}/'"
+            kept = (
+                f"The last good state (t = {t_good:.6g} s) is in '{where}{self.names.last_name}/'"
+            )
         except OSError as err:  # pragma: no cover - disk full, permissions
             kept = f"The last good state could not be written: {err}"
         name = self.names.last_name
         ids = self.particles.id[bad]
+        offenders = self.comm.allgather((ids, good[bad, :2]))
         try:
-            vtk = self.settings.root / "VTK"
+            vtk = self.times_root / "VTK"
             p = pressure_of(self.scene.eos, good)
             write_vtp(vtk / f"blowup_{name}.vtp", self.particles, p, t_good)
-            kept += f" and 'VTK/blowup_{name}.vtp'"
+            kept += f" and '{where}VTK/blowup_{name}.vtp'"
             if len(bad):
                 offending = Particles(
                     good[bad], self.particles.m[bad], self.particles.kind[bad], ids
                 )
                 write_vtp(vtk / f"blowup_{name}_offending.vtp", offending, p[bad], t_good)
-                kept += f", the offending particles in 'VTK/blowup_{name}_offending.vtp'"
+            if any(len(found) for found, _ in offenders):
+                kept += f", the offending particles in '{where}VTK/blowup_{name}_offending.vtp'"
         except (OSError, ImportError) as err:  # pragma: no cover - disk full, no vtk
             kept += f" (the VTK files could not be written: {err})"
-        which = name_offending(ids, good[bad, :2], t_good)
+        which = name_offending(
+            np.concatenate([found for found, _ in offenders]),
+            np.concatenate([xy for _, xy in offenders]),
+            t_good,
+        )
         when = f"in the step from t = {t_good:.6g} s to {t_failed:.6g} s"
         if t_failed == t_good:
             when = f"at t = {t_good:.6g} s (on that state itself)"

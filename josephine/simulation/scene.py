@@ -30,11 +30,15 @@ from josephine.io.particlefields import read_body_forcing
 from josephine.io.timedirs import read_uniform_state
 from josephine.io.vtk import wall_segments
 from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
-from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
+from josephine.neighbours.celllist import (
+    Neighbourhood,
+    build_neighbourhood,
+    neighbourhood_on_grid,
+)
 from josephine.particles.state import DIM
 from josephine.physics.correction import KernelGradientCorrection, correction_matrices
 from josephine.physics.eos import TaitEOS, tait_eos
-from josephine.physics.interpolation import surface_heights
+from josephine.physics.interpolation import Sampler, surface_heights
 from josephine.physics.rhs import evaluate_rhs
 from josephine.physics.schemes import scheme_records
 from josephine.physics.terms import (
@@ -149,16 +153,16 @@ class Scene:
         back): the absorbing paddle's controller, or none."""
         return {} if self.absorber is None else {WAVEMAKER_STATE: self.absorber.saved()}
 
-    def steer_wavemaker(self, nb: Neighbourhood, t: float) -> str | None:
+    def steer_wavemaker(self, sampler: Sampler, t: float) -> str | None:
         """Active absorption: the elevation at the paddle's face on the state of time t (its
-        neighbourhood `nb`), measured as the wave gauges measure, passed to the paddle's
+        `sampler`), measured as the wave gauges measure, passed to the paddle's
         controller; the solver calls it once a step. Returns the diagnosis of a paddle that
         finds no water at its face, else None."""
         if self.absorber is None:
             return None
         index = self.piston[0]
         x = self.walls_at(t).point[index, 0]  # the paddle is vertical (settings check it)
-        height = surface_heights(nb, self.kernel, np.array([x]), self.dx / 4.0)[0]
+        height = surface_heights(sampler, np.array([x]), self.dx / 4.0)[0]
         if not np.isfinite(height):
             return f"the absorbing paddle '{self.wall_names[index]}' finds no water at x = {x:.5g}"
         self.absorber.measure(t, float(height) - self.still_water_level)
@@ -218,11 +222,12 @@ class Scene:
                 outlines.append(lines.vertex[np.append(segments[:, 0], segments[-1, 1])])
         return outlines, {b.name: b.at(t)[0] for b in self.bodies}
 
-    def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float) -> Neighbourhood:
-        """The cell-sorted work set of the fluid and its ghosts at time t."""
-        return self._ghosts_and_neighbourhood(y, m, t)[1]
+    def neighbourhood(self, y: np.ndarray, m: np.ndarray, t: float, grid=None) -> Neighbourhood:
+        """The cell-sorted work set of the fluid and its ghosts at time t (`grid`: as for
+        `derivative`)."""
+        return self._ghosts_and_neighbourhood(y, m, t, grid)[1]
 
-    def _ghosts_and_neighbourhood(self, y, m, t) -> tuple[Ghosts, Neighbourhood]:
+    def _ghosts_and_neighbourhood(self, y, m, t, grid=None) -> tuple[Ghosts, Neighbourhood]:
         walls = self.walls_at(t)
         cutoff, gravity = self.kernel.cutoff, np.asarray(self.gravity)
         if self.polylines is None:
@@ -230,17 +235,25 @@ class Scene:
         else:
             lines = self.polylines_at(t)
             ghosts = ghosts_with_polylines(y, m, walls, lines, cutoff, self.eos, gravity)
-        nb, ok = build_neighbourhood(y, m, ghosts, self.eos, self.kernel.cutoff)
+        if grid is None:
+            nb, ok = build_neighbourhood(y, m, ghosts, self.eos, cutoff)
+        else:
+            bounds = grid(y, ghosts)
+            ok = bounds is not None
+            if ok:
+                nb = neighbourhood_on_grid(y, m, ghosts, self.eos, cutoff, bounds)
         if not ok:
             raise NeighbourSearchFailed(
                 "the particles span too large a region for the cell list (or are not finite)"
             )
         return ghosts, nb
 
-    def derivative(self, y, m, t, dydt) -> tuple[int, Neighbourhood]:
+    def derivative(self, y, m, t, dydt, grid=None) -> tuple[int, Neighbourhood]:
         """Fill dydt with the right-hand side of eq. (4) at (y, t); returns the number of pair
-        interactions and the neighbourhood it used."""
-        ghosts, nb = self._ghosts_and_neighbourhood(y, m, t)
+        interactions and the neighbourhood it used. `grid(y, ghosts)` gives the bounds
+        (xmin, xmax, ymin, ymax) of the cell list's grid, or None where none fits (None:
+        the grid of the particles' own bounds, `build_neighbourhood`)."""
+        ghosts, nb = self._ghosts_and_neighbourhood(y, m, t, grid)
         correction = None
         if self.gradient_correction is not None:
             correction = correction_matrices(nb, self.kernel, self.gradient_correction, ghosts)

@@ -75,14 +75,16 @@ def halo_and_migration(comm, scene) -> None:
         whole = p.y.copy()
         whole[:, 0] += shift
         expected = serial if shift == 0.0 else neighbour_rows(whole, p.m, scene, len(p))
-        halo_y, halo_m = exchange_halo(comm, slabs, y, p.m[own], reach)
+        halo_y, halo_m, halo_key = exchange_halo(comm, slabs, y, p.m[own], p.id[own], reach)
+        check(np.array_equal(p.y[halo_key, 2:], halo_y[:, 2:]), "the order keys travel")
         seen = neighbour_rows(
             np.concatenate([y, halo_y]), np.concatenate([p.m[own], halo_m]), scene, len(own)
         )
         check(seen == [expected[i] for i in own], f"neighbours after a shift of {shift:g} m")
     mine = Particles(y, p.m[own], p.kind[own], p.id[own])
-    kept, problem = migrate(comm, slabs, mine, reach)
+    kept, key, problem = migrate(comm, slabs, mine, p.id[own], reach)
     check(problem is None, f"no stray: {problem}")
+    check(np.array_equal(key, kept.id), "the order keys migrate with their particles")
     check(np.all(slabs.owner(kept.y[:, :2]) == comm.rank), "each particle with its owner")
     ids = np.concatenate(comm.allgather(kept.id))
     check(np.array_equal(np.sort(ids), np.sort(p.id)), "every particle on one rank, once")
@@ -92,13 +94,13 @@ def halo_and_migration(comm, scene) -> None:
     if comm.size >= 3:
         if comm.rank == 0:
             kept.y[0, 0] = 10.0
-        kept, problem = migrate(comm, slabs, kept, reach)
+        kept, key, problem = migrate(comm, slabs, kept, key, reach)
         found = comm.verdict(problem)
         check(
             found is not None and found[0] == 0 and "beyond its neighbours" in found[1],
             f"the stray's verdict: {found}",
         )
-    check(HALO_COLUMNS == 6, "48 bytes a halo row")
+    check(HALO_COLUMNS == 7, "56 bytes a halo row")
 
 
 def main() -> None:

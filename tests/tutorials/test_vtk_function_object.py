@@ -12,6 +12,7 @@ from josephine.case.settings import read_case
 from josephine.io.fields import read_field
 from josephine.io.particlefields import read_particles
 from josephine.io.timedirs import list_times
+from josephine.physics.interpolation import Sampler
 from josephine.simulation.functionobjects import VTKOutput, make_function_objects
 from josephine.simulation.scene import Scene
 
@@ -115,8 +116,8 @@ def test_with_the_solver_particles_the_files_are_josephineToVTKs(tmp_path):
     scene = Scene.from_settings(settings)
     particles = read_particles(case / "0")
     particles.reorder(np.random.default_rng(1).permutation(len(particles)))  # any order
-    nb = scene.neighbourhood(particles.y, particles.m, 0.0)
-    fo.execute(0.0, nb, scene, particles=particles)
+    sampler = Sampler(scene.neighbourhood(particles.y, particles.m, 0.0), scene.kernel)
+    fo.execute(0.0, sampler, scene, particles=particles)
     by_function_object = read_vtp(case / "VTK" / "damBreak_0.vtp")
     order = np.argsort(by_function_object["id"])
     reference = np.argsort(by_converter["id"])

@@ -100,8 +100,9 @@ def right_hand_side(y, m, scene) -> np.ndarray:
 
 
 def halos(decomposition, y, m, owner, reach):
-    """Each rank's (own rows, halo state, halo masses), its blocks handed over by hand as
-    `exchange_halo` would through MPI, and the plans (who sends whom which rows)."""
+    """Each rank's (own rows, halo state, halo masses, halo order keys: their rows in y), its
+    blocks handed over by hand as `exchange_halo` would through MPI, and the plans (who sends
+    whom which rows)."""
     ranks = range(decomposition.size)
     own = [np.flatnonzero(owner == r) for r in ranks]
     extents = [extent(decomposition, r, y[own[r], :2]) for r in ranks]
@@ -110,7 +111,7 @@ def halos(decomposition, y, m, owner, reach):
         assert all(r in plans[s] for s in plans[r])
     out = []
     for r in ranks:
-        received = {s: pack_halo(y[own[s]], m[own[s]], plans[s][r]) for s in plans[r]}
+        received = {s: pack_halo(y[own[s]], m[own[s]], own[s], plans[s][r]) for s in plans[r]}
         out.append((own[r], *unpack_halo(received)))
     return out, plans
 
@@ -133,7 +134,8 @@ def test_each_rank_sees_the_neighbours_of_the_undecomposed_state(name, scene, st
     serial_rhs = right_hand_side(y, m, scene)
     parts, plans = halos(decomposition, y, m, decomposition.owner(y[:, :2]), reach)
     halo_ghosts_seen = 0
-    for rank, (own, halo_y, halo_m) in enumerate(parts):
+    for rank, (own, halo_y, halo_m, halo_key) in enumerate(parts):
+        assert np.array_equal(y[halo_key], halo_y) and np.array_equal(m[halo_key], halo_m)
         y_rank = np.concatenate([y[own], halo_y])
         m_rank = np.concatenate([m[own], halo_m])
         seen = neighbour_rows(y_rank, m_rank, scene, len(own))
@@ -174,7 +176,7 @@ def test_particles_that_crossed_a_cut_before_migrating(scene, state):
     assert crossed.sum() == 2 * 40  # a column at each cut
     serial = neighbour_rows(y, state.m, scene, len(y))
     parts, _ = halos(decomposition, y, state.m, owner, scene.kernel.cutoff)
-    for own, halo_y, halo_m in parts:
+    for own, halo_y, halo_m, _ in parts:
         y_rank = np.concatenate([y[own], halo_y])
         m_rank = np.concatenate([state.m[own], halo_m])
         assert neighbour_rows(y_rank, m_rank, scene, len(own)) == [serial[i] for i in own]
@@ -190,8 +192,13 @@ def test_particles_that_crossed_a_cut_before_migrating(scene, state):
     for r in range(3):
         leaving = np.concatenate(list(plans[r][0].values()))
         stay = np.setdiff1d(np.arange(len(ranks[r])), leaving)
-        arrived = [pack_particles(ranks[s], plans[s][0][r]) for s in range(3) if r in plans[s][0]]
-        after.append(unpack_particles(np.concatenate([pack_particles(ranks[r], stay), *arrived])))
+        arrived = [
+            pack_particles(ranks[s], own[s], plans[s][0][r]) for s in range(3) if r in plans[s][0]
+        ]
+        records = np.concatenate([pack_particles(ranks[r], own[r], stay), *arrived])
+        p, key = unpack_particles(records)
+        assert np.array_equal(state.id[key], p.id)  # the order key travels with its particle
+        after.append(p)
     ids = np.concatenate([p.id for p in after])
     assert sorted(ids) == sorted(state.id)  # each particle on one rank
     new_owner = decomposition.owner(y[:, :2])
@@ -218,10 +225,13 @@ def test_one_rank_has_no_halo_and_no_migration(state, scene):
     """The serial communicator: one subdomain, no neighbour, nothing sent, nothing lost."""
     comm = SerialCommunicator()
     whole = Decomposition("slabs", (), ())
-    halo_y, halo_m = exchange_halo(comm, whole, state.y, state.m, scene.kernel.cutoff)
-    assert halo_y.shape == (0, 5) and halo_m.shape == (0,)
-    kept, problem = migrate(comm, whole, state, scene.kernel.cutoff)
-    assert problem is None
+    key = np.arange(len(state))
+    halo_y, halo_m, halo_key = exchange_halo(
+        comm, whole, state.y, state.m, key, scene.kernel.cutoff
+    )
+    assert halo_y.shape == (0, 5) and halo_m.shape == (0,) and halo_key.shape == (0,)
+    kept, kept_key, problem = migrate(comm, whole, state, key, scene.kernel.cutoff)
+    assert problem is None and np.array_equal(kept_key, key)
     for name in ("y", "m", "kind", "id"):
         assert np.array_equal(getattr(kept, name), getattr(state, name))
-    assert HALO_COLUMNS == 6  # x y u v rho m: the 48 bytes a halo row costs
+    assert HALO_COLUMNS == 7  # x y u v rho m and the order key: the 56 bytes a halo row costs

@@ -234,7 +234,7 @@ class Reductions:
 
     def bounds(self, y, n_fluid: int, ghost_x, n_ghosts: int):
         """(xmin, xmax, ymin, ymax) of the fluid and the ghosts, NaNs if any is not finite
-        (as `josephine.neighbours.celllist._bounds`)."""
+        (as `josephine.neighbours.celllist.particle_bounds`)."""
         nb = min(blocks(n_fluid + n_ghosts), REDUCE_BLOCKS)
         _bounds[nb, THREADS](y, n_fluid, ghost_x, n_ghosts, self.float_partial)
         lo_x, hi_x, lo_y, hi_y, bad = self.float_partial[:nb].copy_to_host().max(axis=0)

@@ -5,7 +5,7 @@ behind the calls of the backend seam (`josephine.backends`).
 |--------------------------|-------------------------------------------------------------|
 | first_stage(t)           | the state copied to the last good one; ghosts, cell list    |
 |                          | and eq. (4) by the kernels of this package                  |
-| neighbourhood()          | the cell list's work array copied to the host               |
+| sampler(t=None)          | the cell list's work array copied to the host               |
 | extremes()               | the blocks' partial maxima reduced on the device            |
 | step(t, dt)              | the stages' combinations and right-hand sides               |
 | enforce_no_slip(t, dt)   | on the host (not on the device yet): the state copied there |
@@ -42,6 +42,7 @@ from josephine.boundaries.immersed import enforce_no_slip
 from josephine.integrators.runge_kutta import TABLEAUX
 from josephine.neighbours.celllist import Neighbourhood
 from josephine.particles.state import N_STATE, Particles
+from josephine.physics.interpolation import Sampler
 from josephine.simulation.checks import DENSITY_BOUNDS, Diagnosis, check_state
 from josephine.simulation.scene import NeighbourSearchFailed
 
@@ -214,10 +215,15 @@ class CudaStepper:
         """The state of the last stage evaluated (a blow-up's diagnosis looks at it)."""
         return self.y_stage.copy_to_host()
 
-    def neighbourhood(self) -> Neighbourhood:
-        """The last right-hand side's neighbourhood in host memory (for function objects:
-        after first_stage, before step)."""
-        return neighbourhood_to_host(self.nb)
+    def sampler(self, t: float | None = None) -> Sampler:
+        """What the function objects sample: the last right-hand side's neighbourhood in host
+        memory (after first_stage, before step), or (t given) the state's at t, built on the
+        host."""
+        if t is None:
+            return Sampler(neighbourhood_to_host(self.nb), self.scene.kernel)
+        self.to_host()
+        nb = self.scene.neighbourhood(self.particles.y, self.particles.m, t)
+        return Sampler(nb, self.scene.kernel)
 
     def device_bytes(self) -> int:
         """Bytes of the device arrays this stepper holds (its buffers at their capacity)."""

@@ -1,0 +1,193 @@
+"""`DecomposedStepper`: the processor's step (`josephine.backends.cpu.CpuStepper`) on one
+subdomain of a decomposed run (`mpiexec -n N josephineSolver -parallel`), each rank owning
+the particles of its box (`josephine.parallel.decomposition`).
+
+Before each right-hand side a rank receives its halo (`josephine.parallel.halo`: the other
+ranks' particles within reach of its own), lays its own and its halo particles out together
+and makes the ghosts and the cell list of both (halos before ghosts); of the derivative it
+keeps its own particles' rows. After each step it migrates the particles that crossed into
+another rank's box. Every global decision (time step, checks, counts) is the loop's, through
+the communicator (`josephine.parallel.communicator`).
+
+The same numbers as the undecomposed run, to the bit. A particle's sums over its neighbours
+run in the order of the cell list's rows: by cell, and within a cell by the particle's place
+in the state (fluid first, then ghosts, each in the order of their sources). So each rank
+(1) bins on the grid of the whole run, from the corner of the bounds of all ranks' particles
+and ghosts (`shared_grid`: `Communicator.max`), which are the undecomposed run's bounds, every
+particle and ghost of the whole run being on some rank, and (2) lays its particles out in the
+undecomposed run's order. That order is the particles' order in the start time's files (the
+ids' order where they come from josephineParticles or josephineReconstruct); each step the
+undecomposed run re-sorts them by the cell of the last stage, ties in their previous order
+(`CpuStepper.sort_by_cell`). Each particle carries its place in that order as its order key
+(`order_keys`: the count of particles before it, over all ranks), which travels with its
+halo rows and its migration. A run that starts from a time its ranks wrote takes the ids'
+order again: it equals the undecomposed run from the reconstructed time (whose files are in
+id order), not the uninterrupted decomposed run, by rounding.
+
+The halo reaches one cut-off from the particles a rank owns (the neighbours of its own); with
+the kernel gradient correction a neighbour's own matrix L_j enters the pressure term, so the
+halo reaches two (the neighbours of its neighbours). The halo rows' derivatives are computed
+with the others and dropped (their neighbourhoods are incomplete); `interactions` counts
+their pairs too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from josephine.backends.cpu import CpuStepper
+from josephine.errors import JosephineError
+from josephine.integrators.runge_kutta import RungeKutta
+from josephine.neighbours.celllist import Neighbourhood, grid_fits, particle_bounds
+from josephine.parallel.communicator import Communicator
+from josephine.parallel.decomposition import Decomposition
+from josephine.parallel.halo import exchange_halo, migrate, strays
+from josephine.particles.state import Particles
+from josephine.physics.interpolation import Sampler
+from josephine.simulation.checks import Diagnosis
+
+
+class DecomposedSampler(Sampler):
+    """A `Sampler` on a decomposed run: each point sampled by the rank whose box holds it (its
+    own and its halo particles and their ghosts hold the kernel's whole support about the
+    point), the others adding zero, then summed over the ranks: every rank gets every point's
+    value, that of the undecomposed run."""
+
+    def __init__(self, nb: Neighbourhood, kernel, comm: Communicator, decomposition):
+        super().__init__(nb, kernel)
+        self.comm = comm
+        self.decomposition = decomposition
+
+    def interpolate(self, points: np.ndarray, columns: np.ndarray) -> tuple[np.ndarray, ...]:
+        mine = self.decomposition.owner(points) == self.comm.rank
+        values = np.zeros((len(points), len(columns)))
+        sums = np.zeros(len(points))
+        if mine.any():
+            values[mine], sums[mine] = super().interpolate(
+                np.ascontiguousarray(points[mine]), columns
+            )
+        if values.size:
+            values = self.comm.sum(values)
+        return values, self.comm.sum(sums)
+
+    def highest(self) -> float:
+        return float(self.comm.max(super().highest()))
+
+
+class DecomposedStepper(CpuStepper):
+    """The state of this rank's `particles` (those of its box in `decomposition`) advanced as
+    `CpuStepper` advances the whole, the halo exchanged and the particles migrated through
+    `comm` (see the module docstring)."""
+
+    def __init__(
+        self,
+        scene,
+        particles: Particles,
+        integrator: str,
+        comm: Communicator,
+        decomposition: Decomposition,
+    ):
+        if scene.bodies:
+            raise JosephineError(
+                "immersed bodies (system/particleDict 'bodies') are not supported on a "
+                "decomposed run yet: run this case without -parallel"
+            )
+        super().__init__(scene, particles, integrator)
+        self.integrator = integrator
+        self.comm = comm
+        self.decomposition = decomposition
+        correction = scene.gradient_correction is not None
+        self.reach = (2.0 if correction else 1.0) * scene.kernel.cutoff
+        self.n_total = int(comm.sum(len(particles)))
+        # the start time's order, that of the ids (see the module docstring)
+        self.key = particles.id.astype(np.int64)
+        biggest = int(comm.max(int(self.key.max()) if len(self.key) else -1))
+        self.key_span = max(self.n_total, biggest + 1)  # above every order key
+        self.owned_rows = np.arange(len(particles))  # where the owned rows are in the stage's
+
+    # ----------------------------------------------------------------------------------------
+    def with_halo(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The state and masses of this rank's particles (state y) and its halo, in the order
+        keys' order; `owned_rows` says where the owned ones went."""
+        m = self.particles.m
+        halo_y, halo_m, halo_key = exchange_halo(
+            self.comm, self.decomposition, y, m, self.key, self.reach
+        )
+        order = np.argsort(np.concatenate([self.key, halo_key]), kind="stable")
+        place = np.empty_like(order)
+        place[order] = np.arange(len(order))
+        self.owned_rows = place[: len(y)]
+        return np.concatenate([y, halo_y])[order], np.concatenate([m, halo_m])[order]
+
+    def shared_grid(self, y: np.ndarray, ghosts) -> tuple[float, ...] | None:
+        """The bounds of the whole run's particles and ghosts (one `max` over the ranks), the
+        cell list's grid on every rank; None, on every rank, where a rank's are not finite or
+        the grid does not fit (`grid_fits`)."""
+        bounds = np.array(particle_bounds(y, ghosts))
+        finite = bool(np.isfinite(bounds).all())
+        local = np.array([-bounds[0], bounds[1], -bounds[2], bounds[3], 0.0])
+        if not finite:
+            local = np.array([-np.inf, -np.inf, -np.inf, -np.inf, 1.0])
+        found = self.comm.max(local)
+        if found[4] > 0.0:
+            return None
+        shared = (float(-found[0]), float(found[1]), float(-found[2]), float(found[3]))
+        return shared if grid_fits(shared, self.scene.kernel.cutoff, self.n_total) else None
+
+    def derivative(self, y, t, dydt) -> int:
+        y_all, m_all = self.with_halo(y)
+        dydt_all = np.empty_like(y_all)
+        pairs, self.nb = self.scene.derivative(y_all, m_all, t, dydt_all, self.shared_grid)
+        dydt[:] = dydt_all[self.owned_rows]
+        return pairs
+
+    def sampler(self, t: float | None = None) -> Sampler:
+        nb = self.nb
+        if t is not None:
+            y_all, m_all = self.with_halo(self.particles.y)
+            nb = self.scene.neighbourhood(y_all, m_all, t, self.shared_grid)
+        return DecomposedSampler(nb, self.scene.kernel, self.comm, self.decomposition)
+
+    def check(self) -> Diagnosis | str | None:
+        """`CpuStepper.check`, then the particles flown beyond the neighbouring boxes."""
+        found = super().check()
+        if found is None:
+            found = strays(self.decomposition, self.comm.rank, self.particles, self.reach)
+        return found
+
+    def sort_by_cell(self) -> None:
+        """The particles in the whole run's new order (`order_keys`), then migrated to the
+        boxes they are in now, those arrived in their order too; the Runge-Kutta stages
+        resized where the count changed."""
+        p = self.particles
+        nb = self.nb
+        cell_of_row = np.repeat(np.arange(nb.ncx * nb.ncy), np.diff(nb.cell_start))
+        fluid = nb.order < nb.n_fluid
+        cell = np.empty(nb.n_fluid, np.int64)
+        cell[nb.order[fluid]] = cell_of_row[fluid]
+        self.key = self.order_keys(cell[self.owned_rows], nb.ncx * nb.ncy)
+        # a stray stays (the check after the next step stops the run on it)
+        kept, key, _ = migrate(self.comm, self.decomposition, p, self.key, self.reach)
+        order = np.argsort(key)
+        p.y, p.m, p.kind, p.id = kept.y[order], kept.m[order], kept.kind[order], kept.id[order]
+        self.key = key[order]
+        if p.y.shape != self._last_good.shape:
+            self.rk = RungeKutta(self.integrator, p.y.shape)
+            self._last_good = p.y.copy()
+        self.owned_rows = np.arange(len(p))
+
+    def order_keys(self, cell: np.ndarray, n_cells: int) -> np.ndarray:
+        """Each owned particle's place in the whole run's order by (cell, order key) for
+        their cells `cell`: the particles of all ranks in the cells before (a `sum` of the
+        counts per cell), then those of its cell with a smaller key (the ranks share the
+        keys of their particles in the cells that straddle a cut: an `allgather`)."""
+        mine = np.bincount(cell, minlength=n_cells)
+        counts = self.comm.sum(mine)
+        before = np.cumsum(counts) - counts
+        composite = cell * self.key_span + self.key
+        straddling = (counts != mine)[cell]
+        shared = self.comm.allgather(composite[straddling])
+        others = [keys for rank, keys in enumerate(shared) if rank != self.comm.rank]
+        pool = np.sort(np.concatenate([composite, *others]))
+        smaller = np.searchsorted(pool, composite) - np.searchsorted(pool, cell * self.key_span)
+        return before[cell] + smaller
