@@ -26,8 +26,9 @@ the mistakes a rank finds in its own files (a processor directory that lacks the
 time): each rank runs the block, then all agree (`verdict`) and raise the lowest rank's error
 as an `AgreedError`, which rank 0 alone reports.
 
-Global decisions in the code today, each to go through this module when the time loop gets
-its backend seam (issue 17); until then the serial code makes them alone:
+The global decisions of a run, which `mpiexec -n N josephineSolver -parallel` makes through
+this module (issue 17; `josephine.simulation.run` and `josephine.parallel.stepper`), but for
+those marked "not yet", which a decomposed run refuses or makes per rank:
 
 - time step, `integrators/timestep.py`: `state_extremes` (max |u|, max rho, max |du/dt|)
   in `TimeStepLimits.limits` -> `max` of the three over the owned particles; then
@@ -36,32 +37,36 @@ its backend seam (issue 17); until then the serial code makes them alone:
   `check_start` (on or behind a wall; its same-place test stays local, two particles at one
   place being in one subdomain) -> `verdict`; `offending_particles`' fallback (median and
   1-99 % percentiles of all positions) is over all particles -> `allgather` of each rank's
-  outliers or a rank-local test, the seam's choice.
+  outliers or a rank-local test, the seam's choice (rank-local now).
+  `Solver.agreed` passes each check's diagnosis to `verdict`.
 - run.py: `start_time` and `read_time_state` on each processorN/ -> the ranks must agree
   (`allgather` and compare: a rank killed while writing leaves a time the others have);
-  `Solver.__init__`'s `check_start` -> `verdict`, `check_memory` counts the whole case's
-  particles against one machine; `Scene.neighbourhood` raising `NeighbourSearchFailed` in
-  `Solver.advance` -> a problem for `verdict`, not an exception that leaves the other
-  ranks in a halo exchange; `Solver.keep_inside_walls` (`reflect_at_walls`: the count ->
-  `sum` for the log's wallReflections, the particle too deep -> `verdict`); `Solver.run`'s
+  `Solver.__init__`'s `check_start` -> `verdict` (`agreement`), `check_memory` counts the
+  whole case's particles against one machine (each rank, as the serial run);
+  `Scene.neighbourhood` raising `NeighbourSearchFailed` in `Solver.advance` -> not an
+  exception that leaves the other ranks in a halo exchange (every rank decides it on the
+  shared grid's bounds, a `max`: `DecomposedStepper.shared_grid`);
+  `Solver.keep_inside_walls` (`reflect_at_walls`: the count -> `sum` for the log's
+  wallReflections, the particle too deep -> `verdict`); `Solver.run`'s
   log (`len(self.particles)` and `self.pairs`, interactions/s -> `sum`; written by rank 0,
   the progress bar too) and `RunSummary` (interactions, wall_reflections -> `sum`);
   `StopRequests.check`: mpirun forwards Ctrl-C and SIGTERM to every rank, but they see it
   at different steps -> `max` of the pending flag after each step, so that all stop after
-  the same one; `Solver.sort_by_cell` -> the migration (`halo.migrate`, its strays ->
-  `verdict`); `Solver.write` and `Solver.unstable` write processorN/<time> per rank, the
-  bodies' forcing once.
+  the same one; `Solver.sort_by_cell` -> the migration (`halo.migrate`; its strays,
+  `halo.strays`, found by the stepper's check before it -> `verdict`); `Solver.write` and
+  `Solver.unstable` write processorN/<time> per rank, the bodies' forcing once.
 - scene.py: `Scene.neighbourhood` -> the halo (`halo.exchange_halo`) appended to the state
-  before `make_ghosts`, and `evaluate_rhs` then over the owned rows only (today it fills
-  every fluid row, `nb.n_fluid`: right for the owned rows, wasted on the halo);
-  `Scene.view_box` (min and max of the positions, for pictures) -> `min`, `max`.
+  before `make_ghosts`, and `evaluate_rhs` then over the owned rows only (not yet: it
+  fills every fluid row, `nb.n_fluid`: right for the owned rows, wasted on the halo);
+  `Scene.view_box` (min and max of the positions, for pictures) -> `min`, `max` (not yet:
+  the vtk function object is refused on a decomposed run).
 - immersed bodies, `boundaries/immersed.py`, `enforce_no_slip`: the moment sums of
   `_fit_weights` (s00 ... s22 and the count of each marker, from `transfer_weights`) ->
   `sum` before each marker's fit, whose particles may be on two ranks (the Shepard
   fallback too decides on the sums); `coupling_matrix` (A_mn, partial sums over each
   rank's particles) and `marker_velocities` (U_m) -> `sum`; the wet markers and
   `np.linalg.solve` are then the same on every rank, `spread_impulses` local, and
-  `body.force` the same everywhere.
+  `body.force` the same everywhere (not yet: bodies are refused on a decomposed run).
 - interpolation, `physics/interpolation.py`: `interpolate` (numerator and kernel sum of
   each point, and the DRY_THRESHOLD test on that sum): each point computed by the rank
   that owns it (its neighbourhood, halo and ghosts included, holds the whole support of a
@@ -75,7 +80,8 @@ its backend seam (issue 17); until then the serial code makes them alone:
 - io/: `particlefields.write_particles`, `read_particles`, `read_body_forcing` and
   `timedirs.write_time_state`, `list_times` per processorN/ folder
   (`josephine.io.processordirs`); `functionobjectfiles.ColumnFile` and `vtk`'s
-  collections (`merge_collection`, `write_scene`) by rank 0 alone.
+  collections (`merge_collection`, `write_scene`) by rank 0 alone (the function objects
+  are opened on rank 0 only; the sampling is `parallel.stepper.DecomposedSampler`).
 """
 
 from __future__ import annotations

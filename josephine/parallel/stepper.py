@@ -123,10 +123,9 @@ class DecomposedStepper(CpuStepper):
         """The bounds of the whole run's particles and ghosts (one `max` over the ranks), the
         cell list's grid on every rank; None, on every rank, where a rank's are not finite or
         the grid does not fit (`grid_fits`)."""
-        bounds = np.array(particle_bounds(y, ghosts))
-        finite = bool(np.isfinite(bounds).all())
+        bounds = np.array(particle_bounds(y, ghosts))  # infinite where the rank has none
         local = np.array([-bounds[0], bounds[1], -bounds[2], bounds[3], 0.0])
-        if not finite:
+        if np.isnan(bounds).any():  # a position is not finite
             local = np.array([-np.inf, -np.inf, -np.inf, -np.inf, 1.0])
         found = self.comm.max(local)
         if found[4] > 0.0:

@@ -1,8 +1,8 @@
 #!/bin/bash
 # An example SLURM batch script for a parallel run of this case, submitted from the case
-# folder (sbatch damBreak.sbatch). UNTESTED: there is no cluster here, and the solver's
-# '-parallel' waits for the time loop's backend seam (issue 17); josephineDecompose and
-# josephineReconstruct work today. Install mpi4py against the cluster's MPI (README).
+# folder (sbatch damBreak.sbatch). UNTESTED on a cluster (there is none here; the same
+# sequence on one machine is Allrun-parallel). Install mpi4py against the cluster's MPI
+# (README).
 #SBATCH --job-name=damBreak
 #SBATCH --ntasks=4
 #SBATCH --cpus-per-task=1
