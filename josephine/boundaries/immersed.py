@@ -237,16 +237,25 @@ def spread_impulses(count, local, phi, candidates, impulse, mass, y):
             y[i, V] += phi[m, q] * impulse[m, 1] / mass[i]
 
 
-def enforce_no_slip(body: ImmersedBody, y: np.ndarray, mass: np.ndarray, t: float, dt: float):
-    """Correct the velocities `y` at the end of a step (time t, step dt) so that the fluid
-    moves with the body at its markers; store the force of the fluid on the body."""
-    x_m, u_body, _ = body.at(t)
+def candidates_near(body: ImmersedBody, y: np.ndarray, t: float) -> np.ndarray:
+    """The particles of the state y (their indices, ascending) that the body's transfers at
+    time t may reach: those in its markers' bounding box grown by the transfer radius."""
+    x_m = body.at(t)[0]
     reach = body.weights.cutoff
     lo = x_m.min(axis=0) - reach
     hi = x_m.max(axis=0) + reach
-    candidates = np.flatnonzero(
+    return np.flatnonzero(
         (y[:, X] > lo[0]) & (y[:, X] < hi[0]) & (y[:, Y] > lo[1]) & (y[:, Y] < hi[1])
     )
+
+
+def enforce_no_slip(body: ImmersedBody, y: np.ndarray, mass: np.ndarray, t: float, dt: float):
+    """Correct the velocities `y` at the end of a step (time t, step dt) so that the fluid
+    moves with the body at its markers; store the force of the fluid on the body. The sums
+    run over the `candidates_near` the body in their order in y."""
+    x_m, u_body, _ = body.at(t)
+    reach = body.weights.cutoff
+    candidates = candidates_near(body, y, t)
     count, local, phi = transfer_weights(x_m, y, candidates, body.weights)
     wet = np.flatnonzero(count > 0)
     impulse = np.zeros_like(x_m)

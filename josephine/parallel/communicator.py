@@ -66,7 +66,9 @@ those marked "not yet", which a decomposed run refuses or makes per rank:
   fallback too decides on the sums); `coupling_matrix` (A_mn, partial sums over each
   rank's particles) and `marker_velocities` (U_m) -> `sum`; the wet markers and
   `np.linalg.solve` are then the same on every rank, `spread_impulses` local, and
-  `body.force` the same everywhere (not yet: bodies are refused on a decomposed run).
+  `body.force` the same everywhere. Done otherwise, to keep the serial order of these
+  sums: the particles near each body `allgather`ed, and the whole system solved on every
+  rank (`DecomposedStepper.enforce_no_slip`).
 - interpolation, `physics/interpolation.py`: `interpolate` (numerator and kernel sum of
   each point, and the DRY_THRESHOLD test on that sum): each point computed by the rank
   that owns it (its neighbourhood, halo and ghosts included, holds the whole support of a

@@ -24,6 +24,9 @@ halo rows and its migration. A run that starts from a time its ranks wrote takes
 order again: it equals the undecomposed run from the reconstructed time (whose files are in
 id order), not the uninterrupted decomposed run, by rounding.
 
+The immersed bodies' forcing gathers the particles near each body from every rank, in that
+order, and solves the undecomposed run's system on every rank (`enforce_no_slip`).
+
 The halo reaches one cut-off from the particles a rank owns (the neighbours of its own); with
 the kernel gradient correction a neighbour's own matrix L_j enters the pressure term, so the
 halo reaches two (the neighbours of its neighbours). The halo rows' derivatives are computed
@@ -36,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from josephine.backends.cpu import CpuStepper
-from josephine.errors import JosephineError
+from josephine.boundaries.immersed import candidates_near, enforce_no_slip
 from josephine.integrators.runge_kutta import RungeKutta
 from josephine.neighbours.celllist import Neighbourhood, grid_fits, particle_bounds
 from josephine.parallel.communicator import Communicator
@@ -87,11 +90,6 @@ class DecomposedStepper(CpuStepper):
         comm: Communicator,
         decomposition: Decomposition,
     ):
-        if scene.bodies:
-            raise JosephineError(
-                "immersed bodies (system/particleDict 'bodies') are not supported on a "
-                "decomposed run yet: run this case without -parallel"
-            )
         super().__init__(scene, particles, integrator)
         self.integrator = integrator
         self.comm = comm
@@ -139,6 +137,24 @@ class DecomposedStepper(CpuStepper):
         pairs, self.nb = self.scene.derivative(y_all, m_all, t, dydt_all, self.shared_grid)
         dydt[:] = dydt_all[self.owned_rows]
         return pairs
+
+    def enforce_no_slip(self, t: float, dt: float) -> None:
+        """Each body's forcing (`josephine.boundaries.immersed.enforce_no_slip`) on the
+        particles near it from every rank (an `allgather` of their rows, a few hundred), laid
+        out in the whole run's order: every rank solves the undecomposed run's system, gets
+        its force, and keeps the corrected velocities of its own particles."""
+        p = self.particles
+        for body in self.scene.bodies:
+            near = candidates_near(body, p.y, t)
+            parts = self.comm.allgather((p.y[near], p.m[near], self.key[near]))
+            order = np.argsort(np.concatenate([key for _, _, key in parts]), kind="stable")
+            y = np.concatenate([y for y, _, _ in parts])[order]
+            m = np.concatenate([m for _, m, _ in parts])[order]
+            enforce_no_slip(body, y, m, t, dt)
+            first = sum(len(rows) for rows, _, _ in parts[: self.comm.rank])
+            place = np.empty_like(order)
+            place[order] = np.arange(len(order))
+            p.y[near] = y[place[first : first + len(near)]]
 
     def sampler(self, t: float | None = None) -> Sampler:
         nb = self.nb

@@ -256,6 +256,8 @@ class Forces:
             f, m = body_loads(bodies[name].at(t)[0], bodies[name].force, centre)
             force += f
             moment += m
+        if not self.files:  # not opened: a decomposed run's rank other than 0
+            return
         self.files["force"].append(t, [force[0], force[1], 0.0])
         self.files["moment"].append(t, [0.0, 0.0, moment])
 

@@ -1,8 +1,9 @@
 """`mpiexec -n N josephineSolver -parallel` on decomposed cases against the serial run of the
 same case: a dam break on 2 ranks cut across y (the falling column's particles cross the
 cut), the piston wave channel on 3 ranks (oversubscribed on two cores: slabs, the middle one
-with two neighbours, and the wave gauges), a restart of a decomposed run, a rank that blows
-up and a case decomposed for another number of ranks.
+with two neighbours, and the wave gauges), the plate under waves on 2 ranks (the plate across
+the cut: its forcing and forces), a restart of a decomposed run, a rank that blows up and a
+case decomposed for another number of ranks.
 
 The decomposed run is the serial run to the bit (josephine.parallel.stepper: the whole run's
 cell grid and order of the sums): the reconstructed times and the function objects' records
@@ -28,6 +29,7 @@ from test_mpi import MPIEXEC  # noqa: E402
 
 from josephine.io.fields import field_format, read_field, write_field  # noqa: E402
 from josephine.io.particlefields import read_particles  # noqa: E402
+from josephine.io.processordirs import read_subdomain  # noqa: E402
 
 TIMEOUT = 300
 DPD = "system/decomposeParDict"
@@ -138,6 +140,29 @@ def test_wave_channel_on_3_ranks_is_the_serial_run(tmp_path):
         assert_same_particles(serial / name, decomposed / name)
     record = "postProcessing/gauges/0/eta"
     assert (serial / record).read_bytes() == (decomposed / record).read_bytes()
+
+
+def test_plate_wave_on_2_ranks_is_the_serial_run(tmp_path):
+    """The plate (1.2 to 1.325 m) across the cut of 2 slabs (1.25 m): its forcing gathers the
+    particles near it from both ranks; the forces and the markers' forcing as the serial's."""
+    serial = short(copy_tutorial("plateWave", tmp_path / "serial"), 0.04, 0.02)
+    run_program("josephineParticles", serial)
+    decomposed = tmp_path / "decomposed"
+    shutil.copytree(serial, decomposed)
+    run_program("josephineSolver", serial, env={"NUMBA_NUM_THREADS": "1"})
+    decompose(decomposed, 2, "slabs")
+    (cut,) = read_subdomain(decomposed / "processor0")[2].x_cuts
+    assert 1.2 < cut < 1.325  # the plate's particles on both ranks
+    result = solver_on_ranks(2, decomposed)
+    assert result.returncode == 0, result.stderr[-3000:]
+    run_program("josephineReconstruct", decomposed)
+    for name in ("0.02", "0.04"):
+        assert_same_particles(serial / name, decomposed / name)
+        forcing = f"{name}/bodies/plate/F"
+        assert (serial / forcing).read_bytes() == (decomposed / forcing).read_bytes()
+    for record in ("plateForces/0/force.dat", "plateForces/0/moment.dat", "gauges/0/eta"):
+        path = f"postProcessing/{record}"
+        assert (serial / path).read_bytes() == (decomposed / path).read_bytes()
 
 
 def test_a_restarted_decomposed_run_is_the_serial_run_from_the_reconstructed_time(
