@@ -68,6 +68,20 @@ def short(case: Path, end: float, interval: float) -> Path:
     return case
 
 
+def run_serial(case: Path) -> None:
+    """josephineSolver on `case` after a few steps of a copy of it: the serial run then loads
+    its kernels from numba's cache, as the ranks of the decomposed run do. A run whose
+    kernels were compiled afresh in its own process was measured to differ by one ulp (one
+    particle's v after 51 steps of plateWave, on main before issue 17 too) from one that
+    loaded them; each kind repeats itself bitwise."""
+    warm = case.parent / f"{case.name}_warm"
+    shutil.copytree(case, warm)
+    set_entry(warm / "system/controlDict", "endTime", "1e-4")
+    run_program("josephineSolver", warm, env={"NUMBA_NUM_THREADS": "1"})
+    shutil.rmtree(warm)
+    run_program("josephineSolver", case, env={"NUMBA_NUM_THREADS": "1"})
+
+
 def assert_same_particles(a: Path, b: Path) -> None:
     """The particles of two time directories, matched by id, equal to the bit."""
     p, q = read_particles(a), read_particles(b)
@@ -96,7 +110,7 @@ def dam_break(tmp_path_factory) -> tuple[Path, Path]:
     run_program("josephineParticles", serial)
     decomposed = root / "decomposed"
     shutil.copytree(serial, decomposed)
-    run_program("josephineSolver", serial, env={"NUMBA_NUM_THREADS": "1"})
+    run_serial(serial)
     decompose(decomposed, 2, "simple", "(1 2 1)")
     result = solver_on_ranks(2, decomposed)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -131,7 +145,7 @@ def test_wave_channel_on_3_ranks_is_the_serial_run(tmp_path):
     run_program("josephineParticles", serial)
     decomposed = tmp_path / "decomposed"
     shutil.copytree(serial, decomposed)
-    run_program("josephineSolver", serial, env={"NUMBA_NUM_THREADS": "1"})
+    run_serial(serial)
     decompose(decomposed, 3, "slabs")
     result = solver_on_ranks(3, decomposed)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -149,7 +163,7 @@ def test_plate_wave_on_2_ranks_is_the_serial_run(tmp_path):
     run_program("josephineParticles", serial)
     decomposed = tmp_path / "decomposed"
     shutil.copytree(serial, decomposed)
-    run_program("josephineSolver", serial, env={"NUMBA_NUM_THREADS": "1"})
+    run_serial(serial)
     decompose(decomposed, 2, "slabs")
     (cut,) = read_subdomain(decomposed / "processor0")[2].x_cuts
     assert 1.2 < cut < 1.325  # the plate's particles on both ranks
