@@ -83,7 +83,9 @@ def start_time(s: CaseSettings, root: Path | None = None) -> tuple[float, Path]:
     times = list_times(root)
     if not times:
         before = "josephineParticles" if root == s.root else "josephineDecompose"
-        raise JosephineError(f"'{root}' has no time directory: run {before} first", file=str(root))
+        raise JosephineError(
+            f"case '{root}' has no time directory: run {before} first", file=str(root)
+        )
     if s.control.start_from == "latestTime":
         return times[-1]
     for t, path in times:
