@@ -17,7 +17,7 @@ import sys
 from josephine.backends import DEVICES
 from josephine.cli.args import ProgramArguments, run_program
 from josephine.cli.log import banner, end_banner
-from josephine.errors import AgreedError, JosephineError
+from josephine.errors import AgreedError, JosephineError, Terminated
 from josephine.parallel.communicator import make_communicator
 from josephine.simulation.run import run_case
 
@@ -51,6 +51,8 @@ def main() -> int:
                 return run(opts, comm, lambda *args, **kwargs: None, quiet)
             except AgreedError:  # every rank raised it: rank 0 reports it
                 return 1
+            except KeyboardInterrupt as err:  # every rank stops after the same step
+                return 143 if isinstance(err, Terminated) else 130
 
 
 def run(opts, comm, log, progress_stream) -> int:

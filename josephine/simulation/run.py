@@ -212,6 +212,8 @@ class Solver:
         use_threads(settings.solution.n_threads, log)
         self.scene = Scene.from_settings(settings)
         c = settings.control
+        # where the written times are, as the log names them from the case
+        self.where = "processor*/" if decomposed else ""
         with self.comm.agreement():
             self.times_root, decomposition = settings.root, None
             if decomposed:
@@ -465,7 +467,7 @@ class Solver:
             restart = "set 'startFrom latestTime;' in system/controlDict and " + restart
         return (
             f"Interrupted at t = {self.t:.6g} s (step {self.step_index}). The last written "
-            f"time is {last} ('{last}/'). To restart from it, {restart}.\n"
+            f"time is {last} ('{self.where}{last}/'). To restart from it, {restart}.\n"
         )
 
     def keep_inside_walls(self, t: float) -> str | None:
@@ -500,13 +502,12 @@ class Solver:
         self.stepper.restore_last_good()
         self.stepper.to_host()
         good = self.particles.y
-        # where the files are, from the case: processor*/ for a decomposed run's
-        where = "" if self.times_root == self.settings.root else "processor*/"
         try:
             if t_good != self.names.last_time:  # not yet written (nor the start time)
                 self.write()
             kept = (
-                f"The last good state (t = {t_good:.6g} s) is in '{where}{self.names.last_name}/'"
+                f"The last good state (t = {t_good:.6g} s) is in "
+                f"'{self.where}{self.names.last_name}/'"
             )
         except OSError as err:  # pragma: no cover - disk full, permissions
             kept = f"The last good state could not be written: {err}"
@@ -517,14 +518,16 @@ class Solver:
             vtk = self.times_root / "VTK"
             p = pressure_of(self.scene.eos, good)
             write_vtp(vtk / f"blowup_{name}.vtp", self.particles, p, t_good)
-            kept += f" and '{where}VTK/blowup_{name}.vtp'"
+            kept += f" and '{self.where}VTK/blowup_{name}.vtp'"
             if len(bad):
                 offending = Particles(
                     good[bad], self.particles.m[bad], self.particles.kind[bad], ids
                 )
                 write_vtp(vtk / f"blowup_{name}_offending.vtp", offending, p[bad], t_good)
             if any(len(found) for found, _ in offenders):
-                kept += f", the offending particles in '{where}VTK/blowup_{name}_offending.vtp'"
+                kept += (
+                    f", the offending particles in '{self.where}VTK/blowup_{name}_offending.vtp'"
+                )
         except (OSError, ImportError) as err:  # pragma: no cover - disk full, no vtk
             kept += f" (the VTK files could not be written: {err})"
         which = name_offending(

@@ -2,8 +2,8 @@
 same case: a dam break on 2 ranks cut across y (the falling column's particles cross the
 cut), the piston wave channel on 3 ranks (oversubscribed on two cores: slabs, the middle one
 with two neighbours, and the wave gauges), the plate under waves on 2 ranks (the plate across
-the cut: its forcing and forces), a restart of a decomposed run, a rank that blows up and a
-case decomposed for another number of ranks.
+the cut: its forcing and forces), a restart of a decomposed run, a rank that blows up, SIGTERM
+and a case decomposed for another number of ranks.
 
 The decomposed run is the serial run to the bit (josephine.parallel.stepper: the whole run's
 cell grid and order of the sums): the reconstructed times and the function objects' records
@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -30,23 +31,28 @@ from test_mpi import MPIEXEC  # noqa: E402
 from josephine.io.fields import field_format, read_field, write_field  # noqa: E402
 from josephine.io.particlefields import read_particles  # noqa: E402
 from josephine.io.processordirs import read_subdomain  # noqa: E402
+from josephine.io.timedirs import list_times  # noqa: E402
 
 TIMEOUT = 300
 DPD = "system/decomposeParDict"
+ENV = {**os.environ, "NUMBA_NUM_THREADS": "1"}
 
 
-def solver_on_ranks(ranks: int, case: Path) -> subprocess.CompletedProcess:
-    """josephineSolver -parallel on `ranks` MPI ranks (not raising on failure)."""
+def solver_command(ranks: int, case: Path) -> list[str]:
+    """mpiexec josephineSolver -parallel on `ranks` MPI ranks."""
     if MPIEXEC is None:
         pytest.fail("mpi4py is installed but no mpiexec was found beside python or on the PATH")
     code = (
         "import sys; sys.argv[0] = 'josephineSolver'; "
         "import josephine.utilities.josephineSolver as m; m.entry()"
     )
-    command = [MPIEXEC, "-n", str(ranks), sys.executable, "-c", code, "-case", str(case)]
-    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    return [MPIEXEC, "-n", str(ranks), sys.executable, "-c", code, "-case", str(case), "-parallel"]
+
+
+def solver_on_ranks(ranks: int, case: Path) -> subprocess.CompletedProcess:
+    """josephineSolver -parallel on `ranks` MPI ranks (not raising on failure)."""
     return subprocess.run(
-        [*command, "-parallel"], capture_output=True, text=True, env=env, timeout=TIMEOUT
+        solver_command(ranks, case), capture_output=True, text=True, env=ENV, timeout=TIMEOUT
     )
 
 
@@ -247,3 +253,32 @@ def test_a_case_decomposed_for_other_ranks_is_refused_once(dam_break, tmp_path):
     assert said.count(message) == 1, result.stderr[-3000:]
     assert "mpiexec -n 2 josephineSolver -parallel" in said
     assert "Traceback" not in said
+
+
+def test_sigterm_stops_every_rank_after_the_same_step(dam_break, tmp_path):
+    """mpiexec forwards SIGTERM to the ranks, which may see it at different steps: they
+    agree (a `max` after each step) and all stop after the same one, with the same written
+    times, the interruption logged and reported once."""
+    _, decomposed = dam_break
+    case = tmp_path / "terminated"
+    shutil.copytree(decomposed, case, ignore=shutil.ignore_patterns("0.*", "postProcessing"))
+    short(case, 10.0, 0.01)
+    ranks = [case / "processor0", case / "processor1"]
+    with open(tmp_path / "out", "w") as out, open(tmp_path / "err", "w") as err:
+        process = subprocess.Popen(solver_command(2, case), stdout=out, stderr=err, env=ENV)
+        deadline = time.monotonic() + TIMEOUT
+        while min(len(list_times(rank)) for rank in ranks) < 3:
+            assert process.poll() is None, "the run ended before it could be stopped"
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        process.send_signal(signal.SIGTERM)
+        status = process.wait(timeout=60)
+    said = (tmp_path / "err").read_text()
+    log = (tmp_path / "out").read_text()
+    assert status == 143, said[-3000:]
+    assert said.count("terminated") == 1 and "[rank" not in said, said[-3000:]
+    assert log.count("Interrupted at t = ") == 1
+    written = [[path.name for _, path in list_times(rank)] for rank in ranks]
+    assert written[0] == written[1]
+    last = written[0][-1]
+    assert f"The last written time is {last} ('processor*/{last}/')" in log
