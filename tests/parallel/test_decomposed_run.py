@@ -1,7 +1,8 @@
 """`mpiexec -n N josephineSolver -parallel` on decomposed cases against the serial run of the
 same case: a dam break on 2 ranks cut across y (the falling column's particles cross the
 cut), the piston wave channel on 3 ranks (oversubscribed on two cores: slabs, the middle one
-with two neighbours, and the wave gauges), the plate under waves on 2 ranks (the plate across
+with two neighbours, and the wave gauges; on 2 with the gradient correction, whose halo
+reaches two cut-offs), the plate under waves on 2 ranks (the plate across
 the cut: its forcing and forces), a restart of a decomposed run, a rank that blows up, SIGTERM
 and a case decomposed for another number of ranks.
 
@@ -157,6 +158,26 @@ def test_wave_channel_on_3_ranks_is_the_serial_run(tmp_path):
     assert result.returncode == 0, result.stderr[-3000:]
     run_program("josephineReconstruct", decomposed)
     for name in ("0.03", "0.06"):
+        assert_same_particles(serial / name, decomposed / name)
+    record = "postProcessing/gauges/0/eta"
+    assert (serial / record).read_bytes() == (decomposed / record).read_bytes()
+
+
+def test_gradient_correction_on_2_ranks_is_the_serial_run(tmp_path):
+    """With the kernel gradient correction a neighbour's own matrix L_j enters the pressure
+    term: the halo reaches two cut-offs (josephine.parallel.stepper)."""
+    serial = short(copy_tutorial("waveChannel", tmp_path / "serial"), 0.05, 0.025)
+    schemes = serial / "system/sphSchemes"
+    schemes.write_text(schemes.read_text() + "\ngradientCorrection kernel;\n")
+    run_program("josephineParticles", serial)
+    decomposed = tmp_path / "decomposed"
+    shutil.copytree(serial, decomposed)
+    run_serial(serial)
+    decompose(decomposed, 2, "slabs")
+    result = solver_on_ranks(2, decomposed)
+    assert result.returncode == 0, result.stderr[-3000:]
+    run_program("josephineReconstruct", decomposed)
+    for name in ("0.025", "0.05"):
         assert_same_particles(serial / name, decomposed / name)
     record = "postProcessing/gauges/0/eta"
     assert (serial / record).read_bytes() == (decomposed / record).read_bytes()
