@@ -29,7 +29,7 @@ from josephine.io.processordirs import (
 from josephine.io.timedirs import list_times, select_times
 from josephine.kernels.gaussian import gaussian_kernel
 from josephine.parallel.decomposition import decompose
-from josephine.parallel.halo import HALO_COLUMNS, halo_sizes
+from josephine.parallel.halo import HALO_COLUMNS, halo_reach, halo_sizes
 from josephine.particles.state import DIM, POSITION
 
 
@@ -86,10 +86,13 @@ def main() -> int:
 def report(settings, decomposition, xy, time_name: str) -> None:
     """Each subdomain's particles, neighbours and halo at the time the cuts were placed on,
     and the totals of one exchange and of a step."""
-    reach = gaussian_kernel(settings.schemes.eps_over_dx * settings.particles.dx, DIM).cutoff
+    cutoff = gaussian_kernel(settings.schemes.eps_over_dx * settings.particles.dx, DIM).cutoff
+    corrected = settings.schemes.gradient_correction != "none"
+    reach = halo_reach(cutoff, corrected)
     halos = halo_sizes(decomposition, xy, reach)
     counts = [int((decomposition.owner(xy) == r).sum()) for r in range(decomposition.size)]
-    print(f"\nAt time {time_name} (halo: the particles within the cut-off {reach:g} m)")
+    within = "two cut-offs (gradientCorrection)" if corrected else "the cut-off"
+    print(f"\nAt time {time_name} (halo: the particles within {within}, {reach:g} m)")
     for rank, (count, halo) in enumerate(zip(counts, halos, strict=True)):
         sent = " ".join(f"{rows} to {other}" for other, rows in halo.items()) or "none"
         print(

@@ -50,6 +50,13 @@ MIGRANT_COLUMNS = N_STATE + 4  # the state, m, kind, id and the order key
 _EXACT_INTEGER = 2**53  # integers below it are exact in float64
 
 
+def halo_reach(cutoff: float, gradient_correction: bool) -> float:
+    """How far the halo reaches (m): the kernel's `cutoff` (the neighbours of the particles a
+    rank owns), two with the kernel gradient correction, whose pressure term takes a
+    neighbour's own matrix L_j (the neighbours of their neighbours)."""
+    return (2.0 if gradient_correction else 1.0) * cutoff
+
+
 def extent(decomposition: Decomposition, rank: int, xy: np.ndarray) -> np.ndarray:
     """The region (x_lo, y_lo, x_hi, y_hi) of a rank's particles at `xy` (N, 2): its box,
     grown to hold those that left it since the last migration."""

@@ -27,9 +27,8 @@ id order), not the uninterrupted decomposed run, by rounding.
 The immersed bodies' forcing gathers the particles near each body from every rank, in that
 order, and solves the undecomposed run's system on every rank (`enforce_no_slip`).
 
-The halo reaches one cut-off from the particles a rank owns (the neighbours of its own); with
-the kernel gradient correction a neighbour's own matrix L_j enters the pressure term, so the
-halo reaches two (the neighbours of its neighbours). The halo rows' derivatives are computed
+The halo reaches one cut-off from the particles a rank owns, two with the kernel gradient
+correction (`josephine.parallel.halo.halo_reach`). The halo rows' derivatives are computed
 with the others and dropped (their neighbourhoods are incomplete); `interactions` counts
 their pairs too.
 """
@@ -44,7 +43,7 @@ from josephine.integrators.runge_kutta import RungeKutta
 from josephine.neighbours.celllist import Neighbourhood, grid_fits, particle_bounds
 from josephine.parallel.communicator import Communicator
 from josephine.parallel.decomposition import Decomposition
-from josephine.parallel.halo import exchange_halo, migrate, strays
+from josephine.parallel.halo import exchange_halo, halo_reach, migrate, strays
 from josephine.particles.state import Particles
 from josephine.physics.interpolation import Sampler
 from josephine.simulation.checks import Diagnosis
@@ -95,7 +94,7 @@ class DecomposedStepper(CpuStepper):
         self.comm = comm
         self.decomposition = decomposition
         correction = scene.gradient_correction is not None
-        self.reach = (2.0 if correction else 1.0) * scene.kernel.cutoff
+        self.reach = halo_reach(scene.kernel.cutoff, correction)
         self.n_total = int(comm.sum(len(particles)))
         # the start time's order, that of the ids (see the module docstring)
         self.key = particles.id.astype(np.int64)
