@@ -6,6 +6,8 @@ The post-processing's wave analysis (`josephine.analysis.waves`) builds on it.
 |---------------------------|-----------------------------------------------------------------|
 | linear_wavenumber         | omega^2 = g k tanh(k h)  (Airy)                                  |
 | group_velocity            | c_g = (omega / 2k) (1 + 2kh / sinh 2kh)                          |
+| shoaling_coefficient      | H / H_0 = sqrt(c_g0 / c_g): the energy flux E c_g, E = rho g H^2 |
+|                           | / 8, kept from depth h_0 to h (Dean & Dalrymple 1991, ch. 4)     |
 | biesel_height_over_stroke | piston H / S = 4 sinh^2 kh / (sinh 2kh + 2kh) (Biesel & Suquet   |
 |                           | 1951)                                                            |
 | flap_height_over_stroke   | flap hinged at the bed H / S = 4 (sinh kh / kh)(kh sinh kh -     |
@@ -38,6 +40,14 @@ def group_velocity(omega: float, depth: float, g: float = G) -> float:
     k = linear_wavenumber(omega, depth, g)
     kh = k * depth
     return 0.5 * (1.0 + 2.0 * kh / math.sinh(2.0 * kh)) * omega / k
+
+
+def shoaling_coefficient(omega: float, depth: float, start_depth: float, g: float = G) -> float:
+    """H(h) / H(h_0) of a linear wave of frequency omega going from depth h_0 to h over a
+    gentle bed without breaking or reflection: the energy flux E c_g is kept and E is
+    proportional to H^2, so H / H_0 = sqrt(c_g(h_0) / c_g(h)) (../shared/refdata/FORMULAS.md
+    section 6). In shallow water at both depths it tends to Green's law (h_0 / h)^(1/4)."""
+    return math.sqrt(group_velocity(omega, start_depth, g) / group_velocity(omega, depth, g))
 
 
 def biesel_height_over_stroke(kh: float) -> float:

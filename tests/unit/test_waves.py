@@ -13,7 +13,11 @@ from josephine.analysis.waves import (
     wavelength_from_phases,
 )
 from josephine.boundaries.piston import PistonMotion
-from josephine.physics.wavetheory import biesel_height_over_stroke, linear_wavenumber
+from josephine.physics.wavetheory import (
+    biesel_height_over_stroke,
+    linear_wavenumber,
+    shoaling_coefficient,
+)
 
 
 @pytest.mark.parametrize(
@@ -28,6 +32,22 @@ def test_linear_dispersion():
     for omega, depth in [(2 * math.pi * 1.5, 0.3), (1.0, 10.0), (20.0, 0.05)]:
         k = linear_wavenumber(omega, depth)
         assert omega**2 == pytest.approx(9.81 * k * math.tanh(k * depth), rel=1e-12)
+
+
+def test_linear_shoaling_coefficient():
+    """sqrt(c_g0 / c_g) of FORMULAS.md section 6: from deep water (h_0 = 2 L_0, where c_g is
+    g / 2 omega to 1e-9) its minimum over depth is the textbook 0.913 at h / L_0 = 0.16
+    (Dean & Dalrymple 1991, ch. 4); between two shallow depths it is Green's law."""
+    omega, g = 1.0, 9.81
+    deep_wavelength = 2 * math.pi * g / omega**2
+    deep = 2 * deep_wavelength
+    depths = deep_wavelength * np.linspace(0.01, 1.0, 991)
+    ks = np.array([shoaling_coefficient(omega, h, deep) for h in depths])
+    assert ks.min() == pytest.approx(0.913, abs=5e-4)
+    assert depths[ks.argmin()] / deep_wavelength == pytest.approx(0.16, abs=0.005)
+    assert shoaling_coefficient(omega, deep, deep) == 1.0
+    # k h = 0.02 to 0.01: Green's law (h_0 / h)^(1/4), to the order (kh)^2
+    assert shoaling_coefficient(omega, 1e-4 * g, 4e-4 * g) == pytest.approx(4**0.25, rel=1e-4)
 
 
 def test_stokes_third_order_against_fenton_case_c():
