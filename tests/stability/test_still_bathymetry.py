@@ -10,6 +10,14 @@ steps (a slow instability grows at its convex corner: 0.35 % at 1500 steps, 6.5 
 42 % at 1e4), and the 1:20 beach and the trapezoidal breakwater, whose lattice stairs along
 the slopes leave particles a fraction of dx from the wall: the first steps throw them about
 (28 % of sqrt(gH) within 40 steps, as beside an infinite plane wall at 1:20).
+
+Start lattices tried against it, which did not help (not kept): the lattice clipped at 0.3 or
+0.5 dx from the walls (the slope 40 and 48 % within 550 steps, against 28 %: the gaps left
+pull the particles in); columns dx wide spread evenly from the bed to the surface, which cut
+the slope's RMS speed after 1000 steps from 3.0 to 1.1 % of sqrt(gH) but not what grows after
+(1e4 steps, against the square lattice in the same session: slope 34.5 % against 39.2 %, but
+pressure 58 % against 46 %; breakwater 61 % against 57 %). The largest speeds are at the
+shoreline's wedge of water under 2 dx deep and at the beach's toe.
 """
 
 import pytest
