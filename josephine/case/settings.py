@@ -513,8 +513,10 @@ class WallSettings:
     | point     | a plane's point (m)                                         | required |
     | normal    | a plane's normal, pointing into the fluid                   | required |
     | points    | ((x y) (x y) ...): a polyline's vertices in order, 2 at     | required |
-    |           | least (a segment); each end on another wall or out of the   |          |
+    |           | least (a segment); each end on another wall or out of the   | (or file)|
     |           | water; corners on the fluid side of 90 degrees or wider     |          |
+    | file      | or a polyline's vertices: a geometry file's one open curve  |          |
+    |           | (read_wall_curve: file, scale, translate)                   |          |
     | fluidSide | left or right: the side of the polyline (walking its points | the side |
     |           | in order) where the fluid lies                              | of the   |
     |           |                                                             | regions  |
@@ -724,10 +726,11 @@ def _plane(v: tuple[float, ...], r: DictReader, key: str) -> tuple[float, float]
 GEOMETRY_FOLDER = "constant/geometry"
 
 
-def read_geometry(case: Path, sub: DictReader) -> tuple[list[np.ndarray], str]:
-    """The closed outlines (josephine.geometry.outlines.read_outlines) of the geometry file
-    named by the dictionary's `file`, and that file as the case names it. Errors name the
-    file and the particleDict line of `file`.
+def read_geometry(case: Path, sub: DictReader, *, curves: bool = False) -> tuple[list, str]:
+    """The closed outlines (josephine.geometry.outlines.read_outlines; with `curves`, its
+    curves open or closed, read_curves) of the geometry file named by the dictionary's
+    `file`, and that file as the case names it. Errors name the file and the particleDict
+    line of `file`.
 
     | keyword   | meaning                                                      | default  |
     |-----------|--------------------------------------------------------------|----------|
@@ -735,17 +738,17 @@ def read_geometry(case: Path, sub: DictReader) -> tuple[list[np.ndarray], str]:
     | scale     | factor on the file's coordinates (0.001 for millimetres)     | 1        |
     | translate | (x y) added to them after scaling (m)                        | (0 0)    |
     """
-    from josephine.geometry.outlines import read_outlines
+    from josephine.geometry.outlines import read_curves, read_outlines
 
     name = sub.string("file")
     scale = sub.scalar("scale", 1.0, positive=True)
     translate = _plane(sub.vector("translate", (0.0, 0.0)), sub, "translate")
     relative = f"{GEOMETRY_FOLDER}/{name}"
+    read = read_curves if curves else read_outlines
     try:
-        outlines = read_outlines(case / relative, scale=scale, translate=translate)
+        return read(case / relative, scale=scale, translate=translate), relative
     except JosephineError as e:
         raise sub.error("file", f"{relative}: {e.message}") from None
-    return outlines, relative
 
 
 def read_region(name: str, sub: DictReader, case: Path) -> RegionSettings:
@@ -780,7 +783,24 @@ def read_region(name: str, sub: DictReader, case: Path) -> RegionSettings:
     return RegionSettings(name, shape, points, velocity, level, holes, source)
 
 
-def read_wall(name: str, sub: DictReader, regions: list[RegionSettings], dx: float) -> WallSettings:
+def read_wall_curve(name: str, case: Path, sub: DictReader) -> tuple[tuple[float, float], ...]:
+    """The vertices of polyline wall `name` from the one open curve of the geometry file of
+    its `file` (`read_geometry`'s keywords: a line file, e.g. gmsh's or VTK's polyline, kept
+    to the vertices where it turns, scaled and translated as a region's)."""
+    curves, relative = read_geometry(case, sub, curves=True)
+    if len(curves) != 1 or curves[0].closed:
+        kinds = ", ".join("closed" if c.closed else "open" for c in curves)
+        raise sub.error(
+            "file",
+            f"{relative}: polyline wall '{name}' takes one open curve (a bed from end to end), "
+            f"the file holds {len(curves)} ({kinds}); a closed outline is a body or a region",
+        )
+    return tuple(map(tuple, curves[0].points.tolist()))
+
+
+def read_wall(
+    name: str, sub: DictReader, regions: list[RegionSettings], dx: float, case: Path
+) -> WallSettings:
     shape = sub.word("type", ("plane", "polyline"), "plane")
     m = sub.subdict("motion", None)
     if shape == "plane":
@@ -809,7 +829,12 @@ def read_wall(name: str, sub: DictReader, regions: list[RegionSettings], dx: flo
             m.finish()
         sub.finish()
         return WallSettings(name, point, unit, motion)
-    points = tuple(_plane(p, sub, "points") for p in sub.vectors("points"))
+    if sub.has("file"):
+        if sub.has("points"):
+            raise sub.error("points", f"polyline '{name}': give its points or a file, not both")
+        points = read_wall_curve(name, case, sub)
+    else:
+        points = tuple(_plane(p, sub, "points") for p in sub.vectors("points"))
     check_polyline(name, points, sub)
     side = sub.word("fluidSide", ("left", "right"), None)
     if side is None:
@@ -994,7 +1019,7 @@ def read_particles(case: Path) -> ParticleSettings:
     walls = []
     w = r.subdict("walls", None)
     if w is not None:
-        walls = [read_wall(name, sub, regions, dx) for name, sub in w.subdicts()]
+        walls = [read_wall(name, sub, regions, dx, case) for name, sub in w.subdicts()]
         w.finish()
     if sum(w.motion is not None for w in walls) > 1:
         raise r.error("walls", "only one wall can move (a piston or a flap)")

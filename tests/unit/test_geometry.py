@@ -413,3 +413,43 @@ def line_of(case: Path, keyword: str) -> int:
     lines = (case / PD).read_text().splitlines()
     (line,) = [i + 1 for i, s in enumerate(lines) if re.match(rf"\s*{keyword}\s", s)]
     return line
+
+
+# --------------------------------------------------------------------------------------------
+# polyline walls from a line file
+# --------------------------------------------------------------------------------------------
+BED = [(-0.1, 0.0), (1.0, 0.0), (3.0, 0.1), (4.0, 0.1)]  # flat, a 1:20 slope, flat
+
+
+def beach_case(root: Path, bed: dict) -> Path:
+    water = {"type": "box", "min": [0, 0.0, 0], "max": [0.9, 0.08, 0]}
+    walls = {"left": {"point": [0, 0, 0], "normal": [1, 0, 0]}, "bed": bed}
+    return write_case(root, control={}, particles={"dx": DX, "walls": walls, "fluid": {"w": water}})
+
+
+@pytest.mark.parametrize("file_format, name", [("vtu", "bed.vtu"), ("gmsh22", "bed.msh")])
+def test_polyline_wall_from_a_line_file_is_the_typed_one(tmp_path, file_format, name):
+    typed = beach_case(tmp_path / "typed", {"type": "polyline", "points": [[*p, 0] for p in BED]})
+    read = beach_case(
+        tmp_path / "read",
+        {"type": "polyline", "file": name, "scale": 0.001, "translate": [-0.1, 0, 0]},
+    )
+    # the bed drawn in millimetres from x = -0.1 m, with a vertex where it does not turn
+    millimetres = [(1000 * (x + 0.1), 1000 * y) for x, y in BED]
+    millimetres.insert(2, (1000 * 2.1, 50.0))
+    write(lines_mesh(millimetres, closed=False), read / GEOMETRY / name, file_format)
+    (typed_bed,) = [w for w in read_particles(typed).walls if w.name == "bed"]
+    (read_bed,) = [w for w in read_particles(read).walls if w.name == "bed"]
+    np.testing.assert_allclose(read_bed.points, typed_bed.points, rtol=0, atol=1e-12)
+    assert read_bed.fluid_side == typed_bed.fluid_side
+
+
+def test_polyline_wall_takes_one_open_curve_and_not_both_points_and_a_file(tmp_path):
+    case = beach_case(tmp_path / "closed", {"type": "polyline", "file": "square.vtu"})
+    write(lines_mesh(SQUARE), case / GEOMETRY / "square.vtu", "vtu")
+    expected = "polyline wall 'bed' takes one open curve (a bed from end to end), the file holds"
+    check_error(case, "file", expected, f"{GEOMETRY}/square.vtu", "walls/bed")
+    both = {"type": "polyline", "file": "bed.vtu", "points": [[*p, 0] for p in BED]}
+    case = beach_case(tmp_path / "both", both)
+    write(lines_mesh(BED, closed=False), case / GEOMETRY / "bed.vtu", "vtu")
+    check_error(case, "points", "give its points or a file, not both", "walls/bed")
