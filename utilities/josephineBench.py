@@ -65,6 +65,7 @@ from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import build_neighbourhood
 from josephine.particles.state import N_STATE, RHO, Particles, U, V, X, Y
 from josephine.physics.correction import correction_matrices
+from josephine.physics.density_gradient import with_density_gradient
 from josephine.physics.eos import TaitEOS, pressure_of, tait_eos
 from josephine.physics.rhs import evaluate_rhs
 from josephine.physics.schemes import SCHEMES, VISCOUS_ETA2
@@ -194,6 +195,9 @@ def evaluate(
     density_flux = problem.density_flux if density_flux == "scene" else density_flux
     if correction is not None:
         correction = correction_matrices(nb, problem.kernel, correction, problem.ghosts)
+    density_flux = with_density_gradient(
+        density_flux, nb, problem.kernel, problem.ghosts, problem.gravity
+    )
     return evaluate_rhs(
         nb, problem.kernel, problem.gravity, viscosity, density_flux, shifting, correction, dydt
     )
@@ -374,8 +378,9 @@ class SteppedCase:
         correction = s.gradient_correction
         if correction is not None:
             correction = correction_matrices(nb, s.kernel, correction, ghosts)
+        flux = with_density_gradient(s.density_flux, nb, s.kernel, ghosts, s.gravity)
         self.pairs += evaluate_rhs(
-            nb, s.kernel, s.gravity, s.viscosity, s.density_flux, s.shifting, correction, dydt
+            nb, s.kernel, s.gravity, s.viscosity, flux, s.shifting, correction, dydt
         )
         t3 = clock()
         self.seconds["ghosts"] += t1 - t0

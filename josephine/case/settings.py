@@ -135,9 +135,15 @@ class SchemeSettings:
     | epsOverDx   | smoothing length eps over the particle spacing dx          | 1.33     |
     | densityFlux | rusanov (eq. 4 as printed), rusanovHydrostatic (the same   | rusanov- |
     |             | flux on the departure from hydrostatic density: still      | Hydro-   |
-    |             | water stays still; see RusanovFlux), or none               | static   |
+    |             | water stays still; see RusanovFlux), deltaSPH (delta-SPH's | static   |
+    |             | diffusion with the renormalised density gradient:          |          |
+    |             | DeltaSPHDiffusion), fourtakas (delta-SPH's on the dynamic  |          |
+    |             | density: FourtakasDiffusion), or none                      |          |
     | densityFlux-| psi, the factor on the flux (1: eq. 4; 0.1 for waves, see  | 1        |
     | Coefficient | RusanovFlux)                                               |          |
+    | density-    | delta of deltaSPH and fourtakas (their coefficient delta h | 0.1      |
+    | Diffusion-  | c0, h = eps; 0.1 in Antuono et al. 2010, Marrone et al.    |          |
+    | Delta       | 2011)                                                      |          |
     | viscosity   | morris (eq. 4, dissipative sign) or monaghanCleary (right  | morris   |
     |             | at a free surface), both the physical mu and dropped when  |          |
     |             | mu = 0; artificial (delta-SPH's, alpha below; needs nu =   |          |
@@ -162,6 +168,7 @@ class SchemeSettings:
     shifting: str = "none"
     shifting_coefficient: float = 8.0
     gradient_correction: str = "none"
+    density_diffusion_delta: float = 0.1
 
 
 def read_schemes(case: Path, physical: PhysicalSettings) -> SchemeSettings:
@@ -173,6 +180,7 @@ def read_schemes(case: Path, physical: PhysicalSettings) -> SchemeSettings:
         eps_over_dx=r.scalar("epsOverDx", 1.33, positive=True),
         density_flux=r.word("densityFlux", tuple(SCHEMES["densityFlux"]), "rusanovHydrostatic"),
         density_flux_coefficient=r.scalar("densityFluxCoefficient", 1.0, positive=True),
+        density_diffusion_delta=r.scalar("densityDiffusionDelta", 0.1, positive=True),
         viscosity=r.word("viscosity", tuple(SCHEMES["viscosity"]), "morris"),
         artificial_viscosity=r.scalar("artificialViscosity", 0.02, positive=True),
         shifting=r.word("shifting", tuple(SCHEMES["shifting"]), "none"),

@@ -52,6 +52,19 @@ class KernelGradientCorrection(NamedTuple):
     lambda_bulk: float
 
 
+@njit(inline="always", cache=True)
+def blended_inverse(b_xx, b_xy, b_yy, lambda_surface, span):
+    """L = s B^-1 + (1 - s) I of the symmetric B = ((b_xx, b_xy), (b_xy, b_yy)), as (L_xx,
+    L_xy, L_yy), with s = clamp((lambda - lambda_surface) / span, 0, 1) and lambda the smaller
+    eigenvalue of B (see the module)."""
+    lam = smallest_eigenvalue(b_xx, b_xy, b_yy)
+    s = min(max((lam - lambda_surface) / span, 0.0), 1.0)
+    if s > 0.0:
+        det = b_xx * b_yy - b_xy * b_xy
+        return s * b_yy / det + (1.0 - s), -s * b_xy / det, s * b_xx / det + (1.0 - s)
+    return 1.0, 0.0, 1.0
+
+
 @njit(parallel=True, fastmath=True, cache=True)
 def correction_matrices(nb, kernel, correction, ghosts):
     """L of every row of the work array, as (L_xx, L_xy, L_yy) in an (n_rows, 3) array
@@ -83,17 +96,10 @@ def correction_matrices(nb, kernel, correction, ghosts):
                 b_xx += s * dx * dx
                 b_xy += s * dx * dy
                 b_yy += s * dy * dy
-            lam = smallest_eigenvalue(b_xx, b_xy, b_yy)
-            s = min(max((lam - correction.lambda_surface) / span, 0.0), 1.0)
-            if s > 0.0:
-                det = b_xx * b_yy - b_xy * b_xy
-                lmat[k, 0] = s * b_yy / det + (1.0 - s)
-                lmat[k, 1] = -s * b_xy / det
-                lmat[k, 2] = s * b_xx / det + (1.0 - s)
-            else:
-                lmat[k, 0] = 1.0
-                lmat[k, 1] = 0.0
-                lmat[k, 2] = 1.0
+            l_xx, l_xy, l_yy = blended_inverse(b_xx, b_xy, b_yy, correction.lambda_surface, span)
+            lmat[k, 0] = l_xx
+            lmat[k, 1] = l_xy
+            lmat[k, 2] = l_yy
     for k in prange(n):
         g = nb.order[k] - nb.n_fluid
         if g < 0:

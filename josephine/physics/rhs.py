@@ -6,6 +6,8 @@ no two threads write the same particle):
     Du_i/Dt   = -1/rho_i sum_j (P_i + P_j) grad_w_ij V_j  + visc_i + g
     Drho_i/Dt =  rho_i sum_j (u_ij + Rusanov flux) . grad_w_ij V_j
 
+(or another density flux of the registry in the Rusanov flux's place)
+
 with V_j = m_j / rho_j, x_ij = x_i - x_j, u_ij = u_i - u_j and grad_w_ij the kernel gradient
 (eq. 3). The optional terms come as records from `josephine.physics.terms`; the pressure
 term's gradient may be corrected (`josephine.physics.correction`).
@@ -102,6 +104,8 @@ def evaluate_rhs(nb, kernel, gravity, viscosity, density_flux, shifting, correct
                 x_dot_grad = f * r2
                 flux += density_flux_pair(
                     density_flux,
+                    k,
+                    j,
                     c_i,
                     work[j, WC],
                     rho_i,

@@ -10,11 +10,15 @@ own implementation in the pair loop (a new model can never run another's arithme
 
 from __future__ import annotations
 
+import numpy as np
+
 from josephine.kernels.gaussian import kernel_value
 from josephine.particles.state import DIM
 from josephine.physics.correction import KernelGradientCorrection
 from josephine.physics.terms import (
     DeltaPlusShifting,
+    DeltaSPHDiffusion,
+    FourtakasDiffusion,
     MonaghanViscosity,
     MorrisViscosity,
     RusanovFlux,
@@ -36,6 +40,11 @@ SHIFTING_ANTI_CLUSTERING = 0.2
 # to 0.6 instead lets the surface rows' noise grow and loses 28 % of the amplitude.
 CORRECTION_LAMBDA_SURFACE = 0.4
 CORRECTION_LAMBDA_BULK = 0.9
+# The renormalisation of delta-SPH's density gradient, on the same eigenvalue: whole from the
+# free surface's row (lambda = 0.50 on a lattice) down, so that the hydrostatic gradient is
+# exact there; blended out below 0.4 only where B_i loses rank (splashes, single particles).
+DENSITY_GRADIENT_LAMBDA_SURFACE = 0.2
+DENSITY_GRADIENT_LAMBDA_BULK = 0.4
 
 
 def morris(schemes, physical, kernel, dx):
@@ -60,6 +69,25 @@ def artificial(schemes, physical, kernel, dx):
     return MonaghanViscosity(
         schemes.artificial_viscosity * kernel.eps * physical.c0 * physical.rho0,
         VISCOUS_ETA2 * kernel.eps**2,
+    )
+
+
+def delta_sph(schemes, physical, kernel, dx):
+    """delta-SPH's density diffusion (Antuono et al. 2010, Marrone et al. 2011), delta =
+    densityDiffusionDelta, h = eps; its gradient is filled for each right-hand side."""
+    return DeltaSPHDiffusion(
+        schemes.density_diffusion_delta * kernel.eps * physical.c0,
+        DENSITY_GRADIENT_LAMBDA_SURFACE,
+        DENSITY_GRADIENT_LAMBDA_BULK,
+        np.empty((0, 2)),
+    )
+
+
+def fourtakas(schemes, physical, kernel, dx):
+    """delta-SPH's density diffusion on the dynamic density (Fourtakas et al. 2019), delta =
+    densityDiffusionDelta, h = eps."""
+    return FourtakasDiffusion(
+        schemes.density_diffusion_delta * kernel.eps * physical.c0, *physical.gravity
     )
 
 
@@ -91,6 +119,8 @@ SCHEMES = {
         "rusanovHydrostatic": lambda s, p, k, dx: RusanovFlux(
             p.gravity[0], p.gravity[1], s.density_flux_coefficient
         ),
+        "deltaSPH": delta_sph,
+        "fourtakas": fourtakas,
         "none": absent,
     },
     "viscosity": {

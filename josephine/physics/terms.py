@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
 from numba import njit, types
 from numba.extending import overload
 
@@ -67,6 +68,52 @@ class RusanovFlux(NamedTuple):
     g_x: float
     g_y: float
     coefficient: float = 1.0
+
+
+class DeltaSPHDiffusion(NamedTuple):
+    """The density diffusion of delta-SPH in the continuity equation (Antuono et al. 2010,
+    2012; Marrone et al. 2011), in the place of the Rusanov flux:
+
+        drho_i/dt += D_i = delta h c0 sum_j psi_ij . grad_w_ij V_j,
+        psi_ij = 2 (rho_j - rho_i) x_ji / |x_ji|^2 - (<grad rho>_i^L + <grad rho>_j^L)
+
+    with h the Gaussian's eps and <grad rho>^L the renormalised density gradient,
+    L_i sum_j (rho_j - rho_i) grad_w_ij V_j (`josephine.physics.density_gradient`, a pre-pass
+    over the neighbours). The second term removes from the first what a linear density field
+    gives it: the diffusion acts on the second derivatives only, so that the hydrostatic
+    density gradient is not diffused (at a free surface the truncated kernel would otherwise
+    feed density into the surface layer: see RusanovFlux) and the term is of second order in
+    h. delta = 0.1 is the value of those papers.
+
+    delta_h_c0: delta h c0 (m^2/s); lambda_surface, lambda_bulk: where the renormalisation is
+    blended out (see the pre-pass); gradient: <grad rho>^L of every work row, (n_rows, 2),
+    filled for each right-hand side (`josephine.physics.density_gradient.with_density_gradient`);
+    the registry's record holds an empty one.
+    """
+
+    delta_h_c0: float
+    lambda_surface: float
+    lambda_bulk: float
+    gradient: np.ndarray
+
+
+class FourtakasDiffusion(NamedTuple):
+    """The density diffusion of delta-SPH without the renormalised gradient, on the dynamic
+    density (Fourtakas et al. 2019, the "DensityDT" of DualSPHysics):
+
+        drho_i/dt += delta h c0 sum_j 2 (rho_ji - rho_ji^H) x_ji . grad_w_ij / |x_ji|^2 V_j
+
+    with rho_ji^H the hydrostatic density difference, here as in RusanovFlux (kappa_ij g .
+    x_ji, kappa_ij = (rho_i + rho_j) / (c_i^2 + c_j^2)): no pre-pass, and still water stays
+    still; but unlike `DeltaSPHDiffusion` it diffuses whatever else is linear in the density
+    (an acoustic wave's gradient), so that it stays of first order in h.
+
+    delta_h_c0: delta h c0 (m^2/s); (g_x, g_y): gravity (m/s^2).
+    """
+
+    delta_h_c0: float
+    g_x: float
+    g_y: float
 
 
 class MonaghanViscosity(NamedTuple):
@@ -149,9 +196,9 @@ def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, 
     raise NotImplementedError
 
 
-def density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-    """Rusanov contribution to drho_i/dt / rho_i from j. Implemented by the overload, from
-    `DENSITY_FLUX_PAIR`."""
+def density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    """The density flux's (diffusive term's) contribution to drho_i/dt / rho_i from j, for
+    the work rows k (of i) and j. Implemented by the overload, from `DENSITY_FLUX_PAIR`."""
     raise NotImplementedError
 
 
@@ -166,15 +213,42 @@ def monaghan_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij,
     return s * dx_ij, s * dy_ij
 
 
-def rusanov_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-    # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
+@njit(inline="always", cache=True)
+def dynamic_density_difference(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij):
+    """rho_j - rho_i less its hydrostatic part kappa_ij g . x_ji (RusanovFlux); the whole
+    difference where flux.g_x = flux.g_y = 0."""
     kappa = (rho_i + rho_j) / (c_i * c_i + c_j * c_j)
-    drho = rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
+    return rho_j - rho_i + kappa * (flux.g_x * dx_ij + flux.g_y * dy_ij)
+
+
+def rusanov_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    # n_ij . grad_w_ij = -(x_ij . grad_w_ij) / r_ij; x_j - x_i = -x_ij.
+    drho = dynamic_density_difference(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij)
     return -flux.coefficient * max(c_i, c_j) / rho_i * drho * x_dot_grad / (r2**0.5) * vol_j
 
 
+def fourtakas_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    # x_ji . grad_w_ij = -x_dot_grad
+    drho = dynamic_density_difference(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij)
+    return -2.0 * flux.delta_h_c0 / rho_i * drho * x_dot_grad / r2 * vol_j
+
+
+def delta_sph_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    # psi_ij . grad_w_ij with grad_w_ij = (x_dot_grad / r2) x_ij and x_ji . grad_w_ij =
+    # -x_dot_grad
+    g = flux.gradient
+    g_x = g[k, 0] + g[j, 0]
+    g_y = g[k, 1] + g[j, 1]
+    psi = -(2.0 * (rho_j - rho_i) + g_x * dx_ij + g_y * dy_ij) * x_dot_grad / r2
+    return flux.delta_h_c0 / rho_i * psi * vol_j
+
+
 VISCOUS_PAIR = {MorrisViscosity: morris_pair, MonaghanViscosity: monaghan_pair}
-DENSITY_FLUX_PAIR = {RusanovFlux: rusanov_pair}
+DENSITY_FLUX_PAIR = {
+    RusanovFlux: rusanov_pair,
+    FourtakasDiffusion: fourtakas_pair,
+    DeltaSPHDiffusion: delta_sph_pair,
+}
 
 
 def implementation(table, record_type, term: str):
@@ -198,10 +272,10 @@ def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij,
 
 
 @overload(density_flux_pair, inline="always")
-def _density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+def _density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
     if isinstance(flux, types.NoneType):
 
-        def absent(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+        def absent(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
             return 0.0
 
         return absent

@@ -33,12 +33,15 @@ from josephine.kernels.gaussian import GaussianKernel, gaussian_kernel
 from josephine.neighbours.celllist import Neighbourhood, build_neighbourhood
 from josephine.particles.state import DIM
 from josephine.physics.correction import KernelGradientCorrection, correction_matrices
+from josephine.physics.density_gradient import with_density_gradient
 from josephine.physics.eos import TaitEOS, tait_eos
 from josephine.physics.interpolation import surface_heights
 from josephine.physics.rhs import evaluate_rhs
 from josephine.physics.schemes import scheme_records
 from josephine.physics.terms import (
     DeltaPlusShifting,
+    DeltaSPHDiffusion,
+    FourtakasDiffusion,
     MonaghanViscosity,
     MorrisViscosity,
     RusanovFlux,
@@ -62,7 +65,7 @@ class Scene:
     eos: TaitEOS
     gravity: tuple[float, float]
     viscosity: MorrisViscosity | MonaghanViscosity | None
-    density_flux: RusanovFlux | None
+    density_flux: RusanovFlux | DeltaSPHDiffusion | FourtakasDiffusion | None
     walls: Walls  # the planes, at rest (t = 0)
     wall_names: tuple[str, ...]  # the planes', then the polylines'
     piston: tuple[int, WallMotion] | None = None  # the moving plane and its motion
@@ -244,12 +247,15 @@ class Scene:
         correction = None
         if self.gradient_correction is not None:
             correction = correction_matrices(nb, self.kernel, self.gradient_correction, ghosts)
+        density_flux = with_density_gradient(
+            self.density_flux, nb, self.kernel, ghosts, self.gravity
+        )
         pairs = evaluate_rhs(
             nb,
             self.kernel,
             self.gravity,
             self.viscosity,
-            self.density_flux,
+            density_flux,
             self.shifting,
             correction,
             dydt,

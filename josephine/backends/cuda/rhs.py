@@ -87,7 +87,18 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
             div += (u_ij * gwx + v_ij * gwy) * vol_j
             x_dot_grad = f * r2
             flux += density_flux_pair(
-                density_flux, c_i, work[j, WC], rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j
+                density_flux,
+                k,
+                j,
+                c_i,
+                work[j, WC],
+                rho_i,
+                rho_j,
+                dx_ij,
+                dy_ij,
+                r2,
+                x_dot_grad,
+                vol_j,
             )
             vx, vy = viscous_pair(
                 viscosity,

@@ -32,6 +32,7 @@ from josephine.physics.terms import (
     DENSITY_FLUX_PAIR,
     SHIFTING,
     VISCOUS_PAIR,
+    DeltaSPHDiffusion,
     implementation,
 )
 
@@ -67,7 +68,7 @@ def no_viscosity(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, 
     return 0.0, 0.0
 
 
-def no_density_flux(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+def no_density_flux(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
     return 0.0
 
 
@@ -92,11 +93,20 @@ def viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, 
     return impl(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij, u_ij, v_ij)
 
 
-def density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-    """Rusanov contribution to drho_i/dt / rho_i from j, as
+def chosen_density_flux(record_type):
+    """The density flux's implementation for a record of `record_type`; delta-SPH's
+    diffusion is refused: the pre-pass of its density gradient
+    (`josephine.physics.density_gradient`) has no device implementation yet."""
+    if getattr(record_type, "instance_class", None) is DeltaSPHDiffusion:
+        raise TypeError("densityFlux deltaSPH has no device implementation yet")
+    return chosen(DENSITY_FLUX_PAIR, record_type, "densityFlux", no_density_flux)
+
+
+def density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    """The density flux's contribution to drho_i/dt / rho_i from j, as
     `josephine.physics.terms.density_flux_pair`."""
-    impl = chosen(DENSITY_FLUX_PAIR, numba.typeof(flux), "densityFlux", no_density_flux)
-    return impl(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j)
+    impl = chosen_density_flux(numba.typeof(flux))
+    return impl(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j)
 
 
 def shifting_start(shifting):
@@ -137,8 +147,8 @@ def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij,
 
 
 @overload(density_flux_pair, inline="always")
-def _density_flux_pair(flux, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
-    return chosen(DENSITY_FLUX_PAIR, flux, "densityFlux", no_density_flux)
+def _density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
+    return chosen_density_flux(flux)
 
 
 @overload(shifting_start, inline="always")

@@ -1,0 +1,102 @@
+"""The renormalised density gradient of delta-SPH's density diffusion (Antuono et al. 2010,
+2012; Marrone et al. 2011), a pre-pass over the neighbours before the pair loop:
+
+    <grad rho>_i^L = L_i sum_j (rho_j - rho_i) grad_w_ij V_j,   L_i = B_i^-1,
+    B_i = sum_j x_ji (x) grad_w_ij V_j
+
+(B_i as in `josephine.physics.correction`), exact for a linear density field wherever B_i
+is invertible, the free surface included (lambda_i, the smaller eigenvalue of B_i, is about
+0.5 there). Where B_i loses rank (a splash of a few particles) L_i is blended to the
+identity, L_i = s B_i^-1 + (1 - s) I with s from lambda_i between the record's
+lambda_surface and lambda_bulk, as the kernel gradient correction does.
+
+A ghost takes its source's gradient mirrored, with the hydrostatic increment of its density
+(`josephine.boundaries.ghosts`: rho_g = rho_s + rho_s / c_s^2 g . (x_g - x_s)) differentiated
+too:
+
+    <grad rho>_g = R <grad rho>_s + rho_s / c_s^2 (g - R g)
+
+(R the ghost's reflection), so that under a still column the ghost's gradient is the
+hydrostatic one, as the fluid's. The acceleration of a moving wall, which the ghost's
+density also takes, is left out of it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from josephine.kernels.gaussian import dw_dr_over_r
+from josephine.neighbours.celllist import WC, WRHO, WVOL, WX, WY, max_candidates, neighbours_of
+from josephine.physics.correction import blended_inverse
+from josephine.physics.rhs import BLOCK
+from josephine.physics.terms import DeltaSPHDiffusion
+
+
+def with_density_gradient(flux, nb, kernel, ghosts, gravity):
+    """The density flux record for one right-hand side on the neighbourhood `nb` (of the
+    fluid and `ghosts`): a `DeltaSPHDiffusion` with the work rows' renormalised gradient,
+    any other record (or None) as it is."""
+    if not isinstance(flux, DeltaSPHDiffusion):
+        return flux
+    return flux._replace(gradient=renormalised_density_gradient(nb, kernel, flux, ghosts, gravity))
+
+
+@njit(parallel=True, fastmath=True, cache=True)
+def renormalised_density_gradient(nb, kernel, flux, ghosts, gravity):
+    """<grad rho>^L of every row of the work array, (n_rows, 2): the fluid rows from their
+    neighbours, the ghost rows mirrored from their sources. flux: the `DeltaSPHDiffusion`
+    record (its lambda_surface, lambda_bulk); gravity: (g_x, g_y) in m/s^2."""
+    work = nb.work
+    n = work.shape[0]
+    cut2 = kernel.cutoff2
+    width = max_candidates(nb)
+    grad = np.empty((n, 2))
+    span = flux.lambda_bulk - flux.lambda_surface
+    row_of = np.empty(n, np.int64)
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        near = np.empty(width, np.int64)
+        first = np.int64(b) * BLOCK
+        for k in range(first, min(first + BLOCK, n)):
+            row_of[nb.order[k]] = k
+            if nb.order[k] >= nb.n_fluid:
+                continue
+            m = neighbours_of(nb, k, cut2, near)
+            rho_i = work[k, WRHO]
+            b_xx = 0.0
+            b_xy = 0.0
+            b_yy = 0.0
+            s_x = 0.0
+            s_y = 0.0
+            for q in range(m):
+                j = near[q]
+                dx = work[k, WX] - work[j, WX]
+                dy = work[k, WY] - work[j, WY]
+                fv = dw_dr_over_r(kernel, dx * dx + dy * dy) * work[j, WVOL]
+                # x_ji (x) grad_w_ij V_j = -f V_j x_ij (x) x_ij
+                b_xx -= fv * dx * dx
+                b_xy -= fv * dx * dy
+                b_yy -= fv * dy * dy
+                drho = work[j, WRHO] - rho_i
+                s_x += drho * fv * dx
+                s_y += drho * fv * dy
+            l_xx, l_xy, l_yy = blended_inverse(b_xx, b_xy, b_yy, flux.lambda_surface, span)
+            grad[k, 0] = l_xx * s_x + l_xy * s_y
+            grad[k, 1] = l_xy * s_x + l_yy * s_y
+    g_x, g_y = gravity
+    for k in prange(n):
+        g = nb.order[k] - nb.n_fluid
+        if g < 0:
+            continue
+        src = row_of[ghosts.source[g]]
+        r00, r01, r10, r11 = (
+            ghosts.reflection[g, 0],
+            ghosts.reflection[g, 1],
+            ghosts.reflection[g, 2],
+            ghosts.reflection[g, 3],
+        )
+        c = work[src, WC]
+        hydro = work[src, WRHO] / (c * c)
+        grad[k, 0] = r00 * grad[src, 0] + r01 * grad[src, 1] + hydro * (g_x - r00 * g_x - r01 * g_y)
+        grad[k, 1] = r10 * grad[src, 0] + r11 * grad[src, 1] + hydro * (g_y - r10 * g_x - r11 * g_y)
+    return grad
