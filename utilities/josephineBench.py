@@ -617,6 +617,7 @@ def section_absent_terms(problem: Problem, repeats: int) -> None:
     artificial = SCHEMES["viscosity"]["artificial"](schemes, physical, problem.kernel, dx)
     shifting = SCHEMES["shifting"]["deltaPlus"](schemes, physical, problem.kernel, dx)
     kgc = SCHEMES["gradientCorrection"]["kernel"](schemes, physical, problem.kernel, dx)
+    dsph = SCHEMES["densityFlux"]["deltaSPH"](schemes, physical, problem.kernel, dx)
     mu0 = MorrisViscosity(0.0, visc.eta2)
     variants = [
         ("Morris", "Rusanov", "None", "None", visc, flux, None, None),
@@ -629,6 +630,8 @@ def section_absent_terms(problem: Problem, repeats: int) -> None:
         ("Artificial", "Rusanov", "deltaPlus", "None", artificial, flux, shifting, None),
         ("Morris", "Rusanov", "None", "kernel", visc, flux, None, kgc),
         ("None", "Rusanov", "None", "kernel", None, flux, None, kgc),
+        ("None", "deltaSPH", "None", "None", None, dsph, None, None),
+        ("Artificial", "deltaSPH", "None", "None", artificial, dsph, None, None),
     ]
     nb = neighbourhood(problem)
     dydt = np.empty_like(problem.y)
@@ -653,7 +656,8 @@ def section_absent_terms(problem: Problem, repeats: int) -> None:
         print(f"  {vname:16s} {fname:12s} {sname:10s} {gname:9s} {t:9.4f} {t / medians[0]:13.3f}")
     print(
         "  'Morris, mu = 0' is the term present with a zero coefficient: its arithmetic is "
-        "still done; None removes it. gradient kernel: the correction's matrices included"
+        "still done; None removes it. gradient kernel: the correction's matrices included; "
+        "deltaSPH: its density gradient's pre-pass included"
     )
 
 

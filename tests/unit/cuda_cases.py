@@ -94,7 +94,10 @@ def terms(names: dict, kernel, dx: float, mu: float = 1.0e-3) -> dict:
     """The records of the schemes `names` (keyword -> name of system/sphSchemes) through the
     registry, with the tutorials' coefficients."""
     schemes = SimpleNamespace(
-        density_flux_coefficient=0.1, artificial_viscosity=0.02, shifting_coefficient=8.0
+        density_flux_coefficient=0.1,
+        density_diffusion_delta=0.1,
+        artificial_viscosity=0.02,
+        shifting_coefficient=8.0,
     )
     physical = SimpleNamespace(mu=mu, rho0=RHO0, c0=C0, gravity=(0.0, -G))
     chosen = {"viscosity": "morris", "densityFlux": "rusanov", "shifting": "none", **names}

@@ -58,6 +58,7 @@ SCHEME_SETS = {
         "densityFlux": "rusanovHydrostatic",
     },
     "artificial, deltaPlus": {"viscosity": "artificial", "shifting": "deltaPlus"},
+    "artificial, fourtakas": {"viscosity": "artificial", "densityFlux": "fourtakas"},
 }
 CASES = {"damBreak": dam_break, "pistonChannel": piston_channel}
 # the piston in its start-up ramp: moving and accelerating
@@ -252,6 +253,13 @@ def test_a_record_with_no_device_implementation_is_refused():
     scene.viscosity = UnknownViscosity(1e-6)
     stepper = CudaStepper(scene, particles, "rk4")
     with pytest.raises(Exception, match="no viscosity implementation"):
+        stepper.first_stage(0.0)
+
+
+def test_delta_sph_diffusion_is_refused_until_its_pre_pass_runs_on_the_device():
+    scene, particles = dam_break({"densityFlux": "deltaSPH"}, nx=4, ny=4)
+    stepper = CudaStepper(scene, particles, "rk4")
+    with pytest.raises(Exception, match="densityFlux deltaSPH has no device implementation"):
         stepper.first_stage(0.0)
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from josephine.boundaries.ghosts import make_ghosts
+from josephine.case.settings import PhysicalSettings, SchemeSettings
 from josephine.kernels.gaussian import gaussian_kernel
 from josephine.neighbours.celllist import build_neighbourhood
 from josephine.physics.density_gradient import with_density_gradient
@@ -19,19 +20,13 @@ from tests.unit.test_correction import corner_walls
 from tests.unit.test_rhs import C0, RHO0, G, no_walls, random_cloud
 
 DELTA = 0.1
-
-
-class Schemes:
-    density_diffusion_delta = DELTA
-
-
-class Physical:
-    c0 = C0
-    gravity = G
+PHYSICAL = PhysicalSettings(RHO0, 0.0, C0, G)
 
 
 def record(name, kernel):
-    return SCHEMES["densityFlux"][name](Schemes, Physical, kernel, None)
+    """The registry's record of densityFlux `name`, delta = DELTA."""
+    schemes = SchemeSettings("gaussian", 1.33, name, 1.0, "none", density_diffusion_delta=DELTA)
+    return SCHEMES["densityFlux"][name](schemes, PHYSICAL, kernel, None)
 
 
 def diffusion_rate(y, m, kernel, walls, flux):
