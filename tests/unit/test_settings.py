@@ -409,8 +409,8 @@ def test_non_positive_size(tmp_path, relative, key, value):
             "system/sphSchemes",
             {"schemes": {"densityFlux": "rusanof"}},
             "densityFlux",
-            "expects one of rusanov, rusanovHydrostatic, deltaSPH, fourtakas, none, found 'rusanof'; "
-            "did you mean 'rusanov'?",
+            "expects one of rusanov, rusanovHydrostatic, deltaSPH, fourtakas, none, "
+            "found 'rusanof'; did you mean 'rusanov'?",
         ),
         (
             CD,
