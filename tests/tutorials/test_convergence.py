@@ -3,7 +3,7 @@ Buchner's P1 are those of the dam-break scoring, the table and the picture are w
 
 import numpy as np
 import pytest
-from casebuilder import REFDATA, copy_tutorial, run_program
+from casebuilder import REFDATA, TUTORIALS, copy_tutorial, run_program
 from matplotlib.image import imread
 
 from josephine.analysis.cases import dambreak_of_case
@@ -81,3 +81,15 @@ def test_schemes_file_errors_name_the_file(tmp_path):
         run_program("josephineConvergence", case, *args, "-schemes", "(sphSchemes.bad)")
     assert "sphSchemes.bad:" in str(err.value) and "densityFlux" in str(err.value)
     assert not (case / "convergence/sphSchemes.bad/8").exists()
+
+
+def test_the_tutorials_alternative_schemes_files_are_valid(tmp_path):
+    """Each system/sphSchemes.<name> a tutorial ships for -schemes reads as its sphSchemes."""
+    shipped = sorted(TUTORIALS.glob("*/system/sphSchemes.*"))
+    assert {p.parent.parent.name for p in shipped} >= {"damBreak", "waveChannel"}
+    for path in shipped:
+        tutorial = path.parent.parent.name
+        case = copy_tutorial(tutorial, tmp_path / tutorial / path.name)
+        (case / "system/sphSchemes").write_text(path.read_text())
+        schemes = read_case(case).schemes
+        assert f"densityFlux     {schemes.density_flux};" in path.read_text(), path
