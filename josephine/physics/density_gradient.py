@@ -39,7 +39,8 @@ def with_density_gradient(flux, nb, kernel, ghosts, gravity):
     any other record (or None) as it is."""
     if not isinstance(flux, DeltaSPHDiffusion):
         return flux
-    return flux._replace(gradient=renormalised_density_gradient(nb, kernel, flux, ghosts, gravity))
+    gradient = renormalised_density_gradient(nb, kernel, flux, ghosts, gravity)
+    return DeltaSPHDiffusion(flux.delta_h_c0, flux.lambda_surface, flux.lambda_bulk, gradient)
 
 
 @njit(parallel=True, fastmath=True, cache=True)
