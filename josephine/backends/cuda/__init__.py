@@ -77,14 +77,21 @@ def no_device_message(reason: str) -> str:
 
 
 def open_device(scene, log) -> None:
-    """Check that `scene` can run on the GPU (a device and its driver; no polyline walls,
-    which have no ghosts on the device yet) and log the device's name; a clear error where
-    not."""
+    """Check that `scene` can run on the GPU (a device and its driver; no polyline walls nor
+    deltaSPH, which have no device version yet) and log the device's name; a clear error
+    where not."""
+    from josephine.physics.terms import DeltaSPHDiffusion
+
     require_cuda()
+    missing = None
     if scene.polylines is not None:
+        missing = "polyline walls (type polyline) have no ghosts on the device yet"
+    elif isinstance(scene.density_flux, DeltaSPHDiffusion):
+        missing = "densityFlux deltaSPH (its density-gradient pre-pass) has no device version yet"
+    if missing is not None:
         raise JosephineError(
-            "device cuda cannot run this case: polyline walls (type polyline) have no ghosts "
-            "on the device yet; run it with 'device cpu;' (system/sphSolution) or '-device cpu'"
+            f"device cuda cannot run this case: {missing}; run it with 'device cpu;' "
+            "(system/sphSolution) or '-device cpu'"
         )
     from numba import cuda
 
