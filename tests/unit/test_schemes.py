@@ -13,6 +13,7 @@ from josephine.case.settings import PhysicalSettings, SchemeSettings
 from josephine.kernels.gaussian import gaussian_kernel
 from josephine.neighbours.celllist import build_neighbourhood
 from josephine.physics.correction import correction_matrices
+from josephine.physics.density_gradient import with_density_gradient
 from josephine.physics.eos import tait_eos
 from josephine.physics.rhs import evaluate_rhs
 from josephine.physics.schemes import SCHEMES, scheme_records
@@ -134,6 +135,7 @@ def test_every_registered_name_builds_a_record_the_pair_loop_implements():
             correction = terms["gradientCorrection"]
             if correction is not None:
                 correction = correction_matrices(nb, kernel, correction, ghosts)
+            f = with_density_gradient(f, nb, kernel, ghosts, G)  # the pre-passes, as Scene's
             evaluate_rhs(nb, kernel, G, v, f, s, correction, dydt)
             assert np.isfinite(dydt).all(), (keyword, name)
 
