@@ -96,6 +96,8 @@ class CudaStepper:
         self.cells = DeviceCellList(self.scan, self.reductions)
         self.row_scratch = cuda.device_array(THREADS, np.int64)  # pairs, then the fluid flags
         self.near = cuda.device_array(n if scene.bodies else 0, np.int64)  # rows near a body
+        self.near_y = cuda.device_array((0, N_STATE))  # their states and masses
+        self.near_m = cuda.device_array(0)
         self.nb: Neighbourhood | None = None
 
     # -- the right-hand side ---------------------------------------------------------------
@@ -208,8 +210,10 @@ class CudaStepper:
             flags = self.row_scratch[: self.n]
             count = rows_in_box(self.y, lo, hi, flags, self.scan, self.near)
             rows = self.near[:count]
-            y_near = cuda.device_array((count, N_STATE))
-            m_near = cuda.device_array(count)
+            if self.near_y.shape[0] < count:  # grown, not allocated each step
+                self.near_y = cuda.device_array((count + count // 4, N_STATE))
+                self.near_m = cuda.device_array(count + count // 4)
+            y_near, m_near = self.near_y[:count], self.near_m[:count]
             take_rows(self.y, self.m, rows, y_near, m_near)
             y_host = y_near.copy_to_host()
             enforce_no_slip(body, y_host, m_near.copy_to_host(), t, dt)
@@ -266,6 +270,8 @@ class CudaStepper:
             self.deep_wall,
             self.row_scratch,
             self.near,
+            self.near_y,
+            self.near_m,
             self.ghosts.counts,
             *self.ghosts.buffers,
             self.walls.buffer,
