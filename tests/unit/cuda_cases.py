@@ -102,6 +102,7 @@ def terms(names: dict, kernel, dx: float, mu: float = 1.0e-3) -> dict:
         density_diffusion_delta=0.1,
         artificial_viscosity=0.02,
         shifting_coefficient=8.0,
+        wall_force_coefficient=0.01,
     )
     physical = SimpleNamespace(mu=mu, rho0=RHO0, c0=C0, gravity=(0.0, -G))
     chosen = {
@@ -109,6 +110,7 @@ def terms(names: dict, kernel, dx: float, mu: float = 1.0e-3) -> dict:
         "densityFlux": "rusanov",
         "shifting": "none",
         "gradientCorrection": "none",
+        "wallForce": "none",
         **names,
     }
     return {key: SCHEMES[key][name](schemes, physical, kernel, dx) for key, name in chosen.items()}
@@ -131,6 +133,7 @@ def dam_break(names: dict | None = None, nx=16, ny=12, dx=0.0125):
         ("left", "right", "bottom"),
         shifting=records["shifting"],
         gradient_correction=records["gradientCorrection"],
+        wall_force=records["wallForce"],
     )
     return scene, fluid_block(nx, ny, dx, eos)
 
@@ -157,6 +160,7 @@ def piston_channel(names: dict | None = None, nx=24, ny=6, dx=0.02):
         absorbing_zone=AbsorbingZone(2 * length / 3, length / 3, 1.0, 0.1),
         shifting=records["shifting"],
         gradient_correction=records["gradientCorrection"],
+        wall_force=records["wallForce"],
     )
     return scene, fluid_block(nx, ny, dx, eos, x0=x0)
 
@@ -202,6 +206,7 @@ def polyline_tank(bed: str, names: dict | None = None, nx=20, ny=10, dx=0.01):
         names_,
         shifting=records["shifting"],
         gradient_correction=records["gradientCorrection"],
+        wall_force=records["wallForce"],
         polylines=lines,
         flap=flap,
     )
@@ -240,13 +245,14 @@ def device_step(stepper, scene, t, dt):
     return pairs
 
 
-def rounding_scales(nb, kernel, eos, shifting=None) -> tuple[np.ndarray, int]:
+def rounding_scales(nb, kernel, eos, shifting=None, wall_force=None) -> tuple[np.ndarray, int]:
     """(N_fluid, 5) and the most neighbours a particle has. For each fluid particle and
     column of dydt, the sum of the magnitudes of what rounds in its evaluation: the terms of
     its neighbour sums with their inputs' magnitudes (the Tait pressure rounds at the scale
     of b = rho0 c0^2 / 7, a density difference at that of rho). Two evaluations of a sum of n
     such terms of k operations each differ by at most 2 (n + k) u times it (u the unit
-    roundoff; Higham 2002, sec. 4.2)."""
+    roundoff; Higham 2002, sec. 4.2). wall_force: the CPU's `MonaghanKajtarWallForce` with
+    the owners of nb's rows (`with_image_owners`), or None."""
     w = nb.work
     fluid = np.flatnonzero(nb.order < nb.n_fluid)
     d = w[fluid, None, :2] - w[None, :, :2]
@@ -270,9 +276,34 @@ def rounding_scales(nb, kernel, eos, shifting=None) -> tuple[np.ndarray, int]:
         scales[:, :2] += shift[:, None]
         scales[:, 2:4] += (shift * velocity.sum(1))[:, None]
         scales[:, 4] += shift * density.sum(1)
+    if wall_force is not None:
+        scales[:, 2:4] += wall_force_scale(nb, fluid, r2, near, wall_force)[:, None]
     out = np.empty_like(scales)
     out[nb.order[fluid]] = scales
     return out, near.sum(1).max()
+
+
+def wall_force_scale(nb, fluid, r2, near, wall_force) -> np.ndarray:
+    """For the fluid rows `fluid` (their squared distances r2 to every row, `near` within
+    the cut-off), what the wall force's sum rounds at: over each row's images g within reach
+    (r < r_max), |a_ig| = K m_g / m_i W(q) / r (`MonaghanKajtarWallForce`) and its change
+    with the distance, |da/dr| (|x_i| + |x_g|): the images' distances come from positions
+    that round at u |x|, and a_ig grows as 1 / r towards the wall, unlike the kernel's
+    terms."""
+    w = nb.work
+    image = near & (wall_force.owner[None, :] == nb.order[fluid][:, None])
+    r = np.sqrt(np.where(image, r2, 1.0))
+    q = r / wall_force.reach
+    image &= q < 1.0
+    mass = w[:, WVOL] * w[:, WRHO]
+    share = mass[None, :] / mass[fluid, None]
+    k_share = wall_force.coefficient * share
+    kernel_q = (1.0 - q) ** 4 * (1.0 + 4.0 * q)  # W(q), and dW/dq = -20 q (1 - q)^3
+    force = k_share * kernel_q / r
+    slope = k_share * (20.0 * q * (1.0 - q) ** 3 / (wall_force.reach * r) + kernel_q / r**2)
+    x_abs = np.abs(w[:, :2]).sum(1)
+    scale = force + slope * (x_abs[fluid, None] + x_abs[None, :])
+    return np.where(image, scale, 0.0).sum(1)
 
 
 def work_scales(work, eos) -> np.ndarray:

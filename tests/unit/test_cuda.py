@@ -11,6 +11,7 @@ maxima and counts of the reductions) must be equal.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import functools
 import os
 import pickle
@@ -50,6 +51,7 @@ from josephine.backends.cuda.rhs import absorb, evaluate_rhs  # noqa: E402
 from josephine.backends.cuda.state import put_rows, rows_in_box, take_rows  # noqa: E402
 from josephine.backends.cuda.stepper import CudaStepper  # noqa: E402
 from josephine.backends.cuda.terms import NO_TERM, device_record  # noqa: E402
+from josephine.backends.cuda.wall_force import DeviceWallForce  # noqa: E402
 from josephine.boundaries.ghosts import make_ghosts, reflect_at_walls  # noqa: E402
 from josephine.boundaries.polylines import (  # noqa: E402
     ghosts_with_polylines,
@@ -60,7 +62,7 @@ from josephine.integrators.timestep import state_extremes  # noqa: E402
 from josephine.neighbours.celllist import WC, WRHO, WVOL, build_neighbourhood  # noqa: E402
 from josephine.physics.correction import correction_matrices  # noqa: E402
 from josephine.physics.density_gradient import renormalised_density_gradient  # noqa: E402
-from josephine.physics.terms import DeltaSPHDiffusion  # noqa: E402
+from josephine.physics.terms import DeltaSPHDiffusion, with_image_owners  # noqa: E402
 from josephine.simulation.checks import DENSITY_BOUNDS, check_state  # noqa: E402
 
 # The schemes of system/sphSchemes each test runs with (keyword -> name; the paper's Morris
@@ -76,6 +78,7 @@ SCHEME_SETS = {
     "gradient correction": {"gradientCorrection": "kernel", "densityFlux": "rusanovHydrostatic"},
     "artificial, fourtakas": {"viscosity": "artificial", "densityFlux": "fourtakas"},
     "deltaSPH": {"densityFlux": "deltaSPH"},
+    "wallForce": {"wallForce": "monaghanKajtar"},
 }
 CASES = {"damBreak": dam_break, "pistonChannel": piston_channel}
 # water over polyline beds: a slope (a concave corner), a step (concave and convex corners),
@@ -242,12 +245,18 @@ def assert_within(device, cpu, bound):
     )
 
 
-def assert_rhs_close(device, cpu, nb, scene):
+def assert_rhs_close(device, cpu, nb, scene, ghosts):
     """device == cpu (N_fluid, 5) to the rounding of two evaluations of the neighbour sums:
     2 (n + k) u times their terms' magnitudes (`rounding_scales`), n the most neighbours a
-    particle has, k = 40 the operations of one pair's terms."""
-    scales, most = rounding_scales(nb, scene.kernel, scene.eos, scene.shifting)
+    particle has, k = 40 the operations of one pair's terms (nb and ghosts: the CPU's)."""
+    scales, most = scales_of(nb, scene, ghosts)
     assert_within(device, cpu, 2 * (most + 40) * ROUNDOFF * scales)
+
+
+def scales_of(nb, scene, ghosts):
+    """`rounding_scales` of the CPU's neighbourhood nb of `ghosts` with the scene's terms."""
+    wall_force = with_image_owners(scene.wall_force, nb, ghosts)
+    return rounding_scales(nb, scene.kernel, scene.eos, scene.shifting, wall_force)
 
 
 def gradient_bound(nb, scene, source) -> np.ndarray:
@@ -286,14 +295,15 @@ def test_rhs_equals_the_cpu(case, schemes):
     scene, particles = CASES[case](SCHEME_SETS[schemes])
     cpu = np.empty_like(particles.y)
     cpu_pairs, cpu_nb = scene.derivative(particles.y, particles.m, T, cpu)
+    cpu_ghosts, _ = cpu_neighbourhood(scene, particles, T)
     ghosts, nb, reductions = device_neighbourhood(scene, particles, T)
     dydt = cuda.device_array(particles.y.shape)
     pairs = cuda.device_array(nb.work.shape[0], np.int64)
-    terms = tuple(device_record(r) for r in (scene.viscosity, scene.density_flux, scene.shifting))
+    records = (scene.viscosity, scene.density_flux, scene.shifting, scene.wall_force)
+    terms = tuple(device_record(r) for r in records)
     lmat = NO_TERM
     if scene.gradient_correction is not None:
         lmat = DeviceCorrection(scene.gradient_correction).matrices(nb, scene.kernel, ghosts)
-        cpu_ghosts, _ = cpu_neighbourhood(scene, particles, T)
         expected = correction_matrices(cpu_nb, scene.kernel, scene.gradient_correction, cpu_ghosts)
         # each entry of B^-1 from sums of some 80 terms of magnitude up to |B|: the rounding of
         # two evaluations of such sums (2 (n + k) u), amplified by the inverse's condition
@@ -303,18 +313,50 @@ def test_rhs_equals_the_cpu(case, schemes):
         flux = DeviceDensityGradient(scene.density_flux).record(
             nb, scene.kernel, ghosts, scene.gravity
         )
-        cpu_ghosts, _ = cpu_neighbourhood(scene, particles, T)
         expected = renormalised_density_gradient(
             cpu_nb, scene.kernel, scene.density_flux, cpu_ghosts, scene.gravity
         )
         bound = gradient_bound(cpu_nb, scene, cpu_ghosts.source)
         assert_within(flux.gradient.copy_to_host(), expected, bound)
-        terms = (terms[0], flux, terms[2])
+        terms = (terms[0], flux, *terms[2:])
+    if scene.wall_force is not None:
+        wall_force = DeviceWallForce(scene.wall_force).record(nb, ghosts)
+        # which fluid particle each row mirrors: equal (the rows and sources are)
+        expected = with_image_owners(scene.wall_force, cpu_nb, cpu_ghosts).owner
+        np.testing.assert_array_equal(wall_force.owner.copy_to_host(), expected)
+        terms = (*terms[:3], wall_force)
     evaluate_rhs(nb, scene.kernel, scene.gravity, terms, lmat, dydt, pairs)
     if scene.absorbing_zone is not None:
         absorb(scene.absorbing_zone, cuda.to_device(particles.y), dydt)
     assert reductions.total(pairs, nb.work.shape[0]) == cpu_pairs
-    assert_rhs_close(dydt.copy_to_host(), cpu, cpu_nb, scene)
+    assert_rhs_close(dydt.copy_to_host(), cpu, cpu_nb, scene, cpu_ghosts)
+
+
+def test_the_wall_force_near_the_walls_equals_the_cpu():
+    """wallForce monaghanKajtar through the stepper's first stage (the owners of the rows on
+    the device, the CPU's pair force in the device's loop) on a dam break with its corner
+    particle 0.3 dx from the left wall and 0.15 dx above the bottom (three images: the two
+    walls' and the corner's) and another 0.2 dx above the bottom."""
+    scene, particles = dam_break(SCHEME_SETS["wallForce"])
+    dx, y = scene.dx, particles.y
+    corner = np.argmin(y[:, 0] + y[:, 1])
+    bottom = np.argmin(np.abs(y[:, 0] - 8 * dx) + y[:, 1])
+    y[corner, :2] = 0.3 * dx, 0.15 * dx
+    y[bottom, 1] = 0.2 * dx
+    cpu = np.empty_like(y)
+    scene.derivative(y, particles.m, T, cpu)
+    without = np.empty_like(y)
+    dataclasses.replace(scene, wall_force=None).derivative(y, particles.m, T, without)
+    # the force acts, upwards: K W(q) / r with K = 0.01 c0^2 = 4 m^2/s^2 is some 600 m/s^2
+    # at r = 0.3 dx (the corner's image below) and 700 m/s^2 at 0.4 dx; more than 10 g each
+    near = [corner, bottom]
+    assert (cpu[near, 3] - without[near, 3] > 10 * G).all()
+    stepper = CudaStepper(scene, copy.deepcopy(particles), "rk4")
+    stepper.first_stage(T)
+    ghosts, nb = cpu_neighbourhood(scene, particles, T)
+    # the bound of test_rhs_equals_the_cpu, with the wall force's own scale (its images'
+    # force and its change with the distance as the positions round: `wall_force_scale`)
+    assert_rhs_close(stepper.stages[0].copy_to_host(), cpu, nb, scene, ghosts)
 
 
 @pytest.mark.parametrize(
@@ -326,6 +368,7 @@ def test_rhs_equals_the_cpu(case, schemes):
         ("pistonChannel", "gradient correction"),
         ("step", "paper"),
         ("flap", "deltaSPH"),
+        ("damBreak", "wallForce"),
     ],
 )
 def test_rk4_step_equals_the_cpu(case, schemes):
@@ -335,13 +378,13 @@ def test_rk4_step_equals_the_cpu(case, schemes):
         scene, particles = CASES[case](SCHEME_SETS[schemes])
     dt = 0.25 * scene.kernel.eps / scene.eos.c0
     start = copy.deepcopy(particles)
-    _, start_nb = cpu_neighbourhood(scene, start, T)
+    start_ghosts, start_nb = cpu_neighbourhood(scene, start, T)
     stepper = CudaStepper(scene, copy.deepcopy(particles), "rk4")
     first, extremes, reflected = cpu_step(scene, particles, T, dt)
 
     stepper.first_stage(T)
     device_first = stepper.stages[0].copy_to_host()
-    assert_rhs_close(device_first, first, start_nb, scene)
+    assert_rhs_close(device_first, first, start_nb, scene, start_ghosts)
     # maxima are exact whatever the order: the CPU's of the same state and first stage
     assert stepper.extremes() == state_extremes(start.y, device_first)
     assert stepper.extremes()[:2] == extremes[:2]
@@ -357,7 +400,7 @@ def test_rk4_step_equals_the_cpu(case, schemes):
     # rounding (the weights sum to one), at most 2.8 dt B more from the differences each
     # stage hands the next (a later stage's state differs by dt B at most, and |dt df/dy| <
     # 2.8 within RK4's stability limit): 4 dt B, and the update's own rounding of y
-    scales, most = rounding_scales(start_nb, scene.kernel, scene.eos, scene.shifting)
+    scales, most = scales_of(start_nb, scene, start_ghosts)
     stage_bound = 2 * (most + 40) * ROUNDOFF * scales.max(axis=0)
     bound = 4 * dt * stage_bound + 4 * ROUNDOFF * np.abs(particles.y).max(axis=0)
     assert_within(out.y, particles.y, bound)
@@ -502,6 +545,7 @@ def launches(tmp_path_factory):
         "reductions",
         "rhs",
         "state",
+        "wall_force",
     ],
 )
 def test_kernels_compile_for_a_gpu(launches, module):

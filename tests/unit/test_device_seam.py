@@ -15,8 +15,9 @@ import pytest
 from casebuilder import run_program, tank_walls, write_case
 
 from josephine.io.functionobjectfiles import read_column_file
-from josephine.io.particlefields import read_particles
+from josephine.io.particlefields import read_particles, write_particles
 from josephine.io.timedirs import list_times
+from josephine.physics.eos import pressure_of, tait_eos
 
 needs_numba_cuda = pytest.mark.skipif(
     importlib.util.find_spec("numba_cuda") is None, reason="numba-cuda is not installed"
@@ -87,12 +88,14 @@ def assert_same_particles(cpu: Path, gpu: Path, times: list[str], dx: float) -> 
         assert (difference <= bound).all(), (name, difference, bound)
 
 
-def run_both(root: Path, make_case) -> tuple[Path, Path, list[str]]:
+def run_both(root: Path, make_case, generate=True) -> tuple[Path, Path, list[str]]:
     """make_case(folder) run by josephineSolver on the processor and with `-device cuda`
-    (under the simulator where no GPU is at hand): the two cases and the times written."""
+    (under the simulator where no GPU is at hand): the two cases and the times written.
+    generate: whether josephineParticles makes the particles (else make_case has)."""
     cpu, gpu = make_case(root / "cpu"), make_case(root / "gpu")
-    run_program("josephineParticles", cpu)
-    run_program("josephineParticles", gpu)
+    if generate:
+        run_program("josephineParticles", cpu)
+        run_program("josephineParticles", gpu)
     run_program("josephineSolver", cpu, env={"NUMBA_NUM_THREADS": "1"})
     log = run_program("josephineSolver", gpu, "-device", "cuda", env=SIMULATOR).stdout
     assert "Device = cuda" in log
@@ -221,12 +224,40 @@ def test_an_unknown_device_is_an_error_naming_the_choices(tmp_path):
 
 
 @needs_numba_cuda
-def test_the_wall_force_is_refused_on_the_device_with_a_clear_error(tmp_path):
-    """`wallForce monaghanKajtar` runs on the processor only: on the device the solver stops
-    before its first step, naming the file, the keyword and the remedy."""
-    case = one_step_tank(tmp_path, {"wallForce": "monaghanKajtar"})
-    with pytest.raises(AssertionError) as failed:
-        run_program("josephineSolver", case, "-device", "cuda", env=SIMULATOR)
-    message = str(failed.value)
-    assert "system/sphSchemes" in message and "wallForce" in message
-    assert "device cpu" in message and "Traceback" not in message
+def test_device_cuda_runs_the_wall_force_as_the_processor(tmp_path):
+    """wallForce monaghanKajtar (josephine.backends.cuda.wall_force and the pair loop) on the
+    small tank, one particle moved to 0.15 dx above the bottom (its image 0.3 dx away) and
+    one to 0.15 dx from the left wall: two steps on both."""
+
+    def case(root):
+        folder = small_tank(root, tank_walls(0.2), {"wallForce": "monaghanKajtar"})
+        run_program("josephineParticles", folder)
+        ((_, start),) = list_times(folder)
+        particles = read_particles(start)
+        y = particles.y
+        low = np.argmin(np.abs(y[:, 0] - 0.055) + y[:, 1])  # in the bottom row
+        side = np.argmin(y[:, 0] + np.abs(y[:, 1] - 0.025))  # in the left column
+        y[low, 1] = 0.0015
+        y[side, 0] = 0.0015
+        write_particles(
+            start,
+            particles,
+            pressure_of(tait_eos(1000.0, 20.0), y),
+            binary=True,
+            time=0.0,
+            index=0,
+            delta_t=0,
+        )
+        return folder
+
+    cpu, gpu, times = run_both(tmp_path, case, generate=False)
+    assert times == ["0", "0.0001", "0.0002"]
+    start, end = by_id(cpu / "0"), by_id(cpu / "0.0002")
+    # the force acts: K W(q) / r with K = 0.01 c0^2 = 4 m^2/s^2 is 700 m/s^2 at r = 0.3 dx,
+    # against g: more than 0.1 m/s in 2e-4 s away from the wall, where a particle at dx / 2
+    # gains nothing from it
+    low, side = np.argmin(start[:, 1]), np.argmin(start[:, 0])
+    assert start[low, 1] == start[side, 0] == 0.0015
+    assert end[low, 3] > 0.1 and end[side, 2] > 0.1
+    # as test_device_cuda_gives_the_processors_run
+    assert_same_particles(cpu, gpu, times[1:], 0.01)

@@ -25,6 +25,7 @@ from josephine.backends.cuda.terms import (
     shifting_rates,
     shifting_start,
     viscous_pair,
+    wall_force_pair,
 )
 from josephine.kernels.gaussian import dw_dr_over_r
 from josephine.neighbours.celllist import WC, WP, WRHO, WU, WV, WVOL, WX, WY
@@ -42,7 +43,7 @@ def cell_of(nb, px, py):
 @cuda.jit(cache=True)
 def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
     """dydt[i] for the fluid particle i of each work row k, and pairs[k] its neighbours."""
-    viscosity, density_flux, shifting = terms
+    viscosity, density_flux, shifting, wall_force = terms
     k = cuda.grid(1)
     work = nb.work
     if k >= work.shape[0]:
@@ -56,10 +57,13 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
     xi, yi = work[k, WX], work[k, WY]
     ui, vi = work[k, WU], work[k, WV]
     rho_i, p_i, c_i = work[k, WRHO], work[k, WP], work[k, WC]
+    m_i = work[k, WVOL] * rho_i
     ax = 0.0
     ay = 0.0
     visc_x = 0.0
     visc_y = 0.0
+    wall_x = 0.0
+    wall_y = 0.0
     div = 0.0
     flux = 0.0
     shift = shifting_start(shifting)
@@ -117,6 +121,9 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
             )
             visc_x += vx
             visc_y += vy
+            wx, wy = wall_force_pair(wall_force, i, j, r2, dx_ij, dy_ij, vol_j * rho_j / m_i)
+            wall_x += wx
+            wall_y += wy
             shift = shifting_pair(
                 shifting, shift, kernel, r2, f, dx_ij, dy_ij, vol_j, rho_j - rho_i, u_ij, v_ij
             )
@@ -124,8 +131,8 @@ def _rhs(nb, kernel, gravity, terms, correction, dydt, pairs):
     shift_x, shift_y, shift_rho, shift_u, shift_v = shifting_rates(shifting, shift, ui, vi)
     dydt[i, X] = ui + shift_x
     dydt[i, Y] = vi + shift_y
-    dydt[i, U] = ax / rho_i + visc_x + g_x + shift_u
-    dydt[i, V] = ay / rho_i + visc_y + g_y + shift_v
+    dydt[i, U] = ax / rho_i + visc_x + wall_x + g_x + shift_u
+    dydt[i, V] = ay / rho_i + visc_y + wall_y + g_y + shift_v
     dydt[i, RHO] = rho_i * (div + flux) + shift_rho
 
 
@@ -133,8 +140,9 @@ def evaluate_rhs(nb, kernel, gravity, terms, correction, dydt, pairs) -> None:
     """Fill dydt (device, (N_fluid, 5)) with the right-hand side on the device
     `Neighbourhood` nb, and pairs[:rows] with each work row's neighbours (0 for ghosts).
 
-    terms: the (viscosity, density_flux, shifting) records as kernels take them
-    (`terms.device_record`); correction: the kernel-gradient correction's matrices
+    terms: the (viscosity, density_flux, shifting, wall_force) records as kernels take them
+    (`terms.device_record`; the wall force's with the owners of nb's rows,
+    `josephine.backends.cuda.wall_force`); correction: the kernel-gradient correction's matrices
     (`josephine.backends.cuda.correction`), NO_TERM for none.
     """
     rows = nb.work.shape[0]

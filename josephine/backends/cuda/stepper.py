@@ -9,7 +9,8 @@ behind the calls of the backend seam (`josephine.backends`).
 | extremes()               | the blocks' partial maxima reduced on the device            |
 | step(t, dt)              | the stages' combinations and right-hand sides               |
 | enforce_no_slip(t, dt)   | on the host (not on the device yet): the particles within   |
-|                          | reach of a body's markers copied there and back             |
+|                          | reach of a body's markers copied there and back (88 B a     |
+|                          | row: tests/device/forcing_copies.py counts them)            |
 | check()                  | counts of non-finite and out-of-bounds particles; the host  |
 |                          | diagnosis (`check_state`) only where one is not 0           |
 | keep_inside_walls(t, d)  | the planes' and polylines' reflection, one thread a particle|
@@ -21,9 +22,10 @@ above; each right-hand side reads back three (the ghosts' count, the cell list's
 the number of pairs), each reduction its blocks' partials.
 
 The scene's records are the CPU's (`Scene`: kernel, eos, gravity, viscosity, density_flux,
-shifting, gradient_correction, absorbing_zone, walls_at(t)); an absent term (None) travels
-as NO_TERM; delta-SPH's record takes the device's density gradient of each right-hand side
-(`josephine.backends.cuda.density_gradient`); polyline walls (`scene.polylines_at(t)`, a
+shifting, gradient_correction, wall_force, absorbing_zone, walls_at(t)); an absent term
+(None) travels as NO_TERM; delta-SPH's record takes the device's density gradient of each
+right-hand side (`josephine.backends.cuda.density_gradient`), the wall force's the owners of
+its rows (`josephine.backends.cuda.wall_force`); polyline walls (`scene.polylines_at(t)`, a
 flap turning) are copied to the device where they move (`josephine.backends.cuda.polylines`).
 """
 
@@ -51,8 +53,8 @@ from josephine.backends.cuda.state import (
     take_rows,
 )
 from josephine.backends.cuda.terms import NO_TERM, device_record
+from josephine.backends.cuda.wall_force import DeviceWallForce
 from josephine.boundaries.immersed import enforce_no_slip
-from josephine.errors import JosephineError
 from josephine.integrators.runge_kutta import TABLEAUX
 from josephine.neighbours.celllist import Neighbourhood
 from josephine.particles.state import N_STATE, Particles
@@ -69,18 +71,12 @@ class CudaStepper:
     and `walls_at`)."""
 
     def __init__(self, scene, particles: Particles, integrator: str):
-        if scene.wall_force is not None:
-            raise JosephineError(
-                "the wall force (wallForce monaghanKajtar) runs on the processor only, not on "
-                "the device yet: set 'wallForce none;' or run with device cpu",
-                file="system/sphSchemes",
-                keyword="wallForce",
-            )
         self.scene = scene
         self.particles = particles
         self.tableau = TABLEAUX[integrator]
         self.terms = tuple(
-            device_record(r) for r in (scene.viscosity, scene.density_flux, scene.shifting)
+            device_record(r)
+            for r in (scene.viscosity, scene.density_flux, scene.shifting, scene.wall_force)
         )
         self.correction = None
         if scene.gradient_correction is not None:
@@ -88,6 +84,9 @@ class CudaStepper:
         self.density_gradient = None  # delta-SPH's pre-pass
         if isinstance(scene.density_flux, DeltaSPHDiffusion):
             self.density_gradient = DeviceDensityGradient(scene.density_flux)
+        self.wall_force = None  # its rows' owners
+        if scene.wall_force is not None:
+            self.wall_force = DeviceWallForce(scene.wall_force)
         self.gravity = (float(scene.gravity[0]), float(scene.gravity[1]))
         n = len(particles)
         self.n = n
@@ -142,7 +141,9 @@ class CudaStepper:
         terms = self.terms
         if self.density_gradient is not None:
             flux = self.density_gradient.record(nb, scene.kernel, ghosts, self.gravity)
-            terms = (terms[0], flux, terms[2])
+            terms = (terms[0], flux, *terms[2:])
+        if self.wall_force is not None:
+            terms = (*terms[:3], self.wall_force.record(nb, ghosts))
         evaluate_rhs(nb, scene.kernel, self.gravity, terms, lmat, dydt, pairs)
         if scene.absorbing_zone is not None:
             absorb(scene.absorbing_zone, y, dydt)
@@ -327,6 +328,8 @@ class CudaStepper:
             arrays += [self.correction.lmat, self.correction.row_of]
         if self.density_gradient is not None:
             arrays += [self.density_gradient.grad, self.density_gradient.row_of]
+        if self.wall_force is not None:
+            arrays.append(self.wall_force.owner)
         if self.lines is not None:
             arrays += self.lines.buffers()
         return int(sum(a.nbytes for a in arrays))

@@ -2,12 +2,13 @@
 chosen from the CPU's tables.
 
 The pair-loop kernel (`josephine.backends.cuda.rhs`) calls `viscous_pair`,
-`density_flux_pair` and the `shifting_*` functions below with the records the scene has, as
-`josephine.physics.rhs` calls those of `josephine.physics.terms`. Each picks its
-implementation from the same table (`VISCOUS_PAIR`, `DENSITY_FLUX_PAIR`, `SHIFTING`) with
-the same `implementation()`: a record with no entry is a typing error, never another model's
-arithmetic, and the implementations (`morris_pair`, `rusanov_pair`, ...) are the CPU's own
-functions compiled for the GPU, so that both paths do the same operations in the same order.
+`density_flux_pair`, `wall_force_pair` and the `shifting_*` functions below with the records
+the scene has, as `josephine.physics.rhs` calls those of `josephine.physics.terms`. Each
+picks its implementation from the same table (`VISCOUS_PAIR`, `DENSITY_FLUX_PAIR`,
+`WALL_FORCE_PAIR`, `SHIFTING`) with the same `implementation()`: a record with no entry is a
+typing error, never another model's arithmetic, and the implementations (`morris_pair`,
+`rusanov_pair`, `monaghan_kajtar_pair`, ...) are the CPU's own functions compiled for the
+GPU, so that both paths do the same operations in the same order.
 
 Two things differ from the CPU, both forced by numba-cuda 0.30:
 - numba-cuda's own `overload` (target cuda) chooses the implementation when the kernel is
@@ -32,6 +33,7 @@ from josephine.physics.terms import (
     DENSITY_FLUX_PAIR,
     SHIFTING,
     VISCOUS_PAIR,
+    WALL_FORCE_PAIR,
     implementation,
 )
 
@@ -71,6 +73,10 @@ def no_density_flux(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_
     return 0.0
 
 
+def no_wall_force(wall_force, i, j, r2, dx_ij, dy_ij, share):
+    return 0.0, 0.0
+
+
 def no_shifting_start(shifting):
     return ()
 
@@ -98,6 +104,14 @@ def density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_do
     gradient of the work rows: `josephine.backends.cuda.density_gradient`)."""
     impl = chosen(DENSITY_FLUX_PAIR, numba.typeof(flux), "densityFlux", no_density_flux)
     return impl(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j)
+
+
+def wall_force_pair(wall_force, i, j, r2, dx_ij, dy_ij, share):
+    """The wall force's acceleration on fluid particle i from work row j, as
+    `josephine.physics.terms.wall_force_pair` (the record's owners those of the device's
+    rows: `josephine.backends.cuda.wall_force`)."""
+    impl = chosen(WALL_FORCE_PAIR, numba.typeof(wall_force), "wallForce", no_wall_force)
+    return impl(wall_force, i, j, r2, dx_ij, dy_ij, share)
 
 
 def shifting_start(shifting):
@@ -144,6 +158,11 @@ def _viscous_pair(viscosity, m_j, rho_i, rho_j, r2, f, x_dot_grad, dx_ij, dy_ij,
 @overload(density_flux_pair, inline="always")
 def _density_flux_pair(flux, k, j, c_i, c_j, rho_i, rho_j, dx_ij, dy_ij, r2, x_dot_grad, vol_j):
     return chosen(DENSITY_FLUX_PAIR, flux, "densityFlux", no_density_flux)
+
+
+@overload(wall_force_pair, inline="always")
+def _wall_force_pair(wall_force, i, j, r2, dx_ij, dy_ij, share):
+    return chosen(WALL_FORCE_PAIR, wall_force, "wallForce", no_wall_force)
 
 
 @overload(shifting_start, inline="always")
