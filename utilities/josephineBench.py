@@ -11,8 +11,8 @@ ratios, not absolute figures taken on another day):
    ratio to the C; the two checksums compared.
 2. The same evaluation with terms absent (viscosity and density flux None, so compiled out)
    against present, and present with a zero coefficient; and with the schemes beside the
-   paper's (artificial viscosity, delta-plus shifting, both, the kernel gradient correction),
-   the cost of each.
+   paper's (artificial viscosity, delta-plus shifting, both, the kernel gradient correction,
+   delta-SPH's diffusion, the wall force), the cost of each.
 3. One whole rk4 step of a dam-break-like column in a tank with three slip walls, split into
    neighbour search, boundaries, right-hand side and the rest, the cost of one written
    time, and the peak memory per particle (in a fresh process).
@@ -69,7 +69,7 @@ from josephine.physics.density_gradient import with_density_gradient
 from josephine.physics.eos import TaitEOS, pressure_of, tait_eos
 from josephine.physics.rhs import evaluate_rhs
 from josephine.physics.schemes import SCHEMES, VISCOUS_ETA2
-from josephine.physics.terms import MorrisViscosity, RusanovFlux
+from josephine.physics.terms import MorrisViscosity, RusanovFlux, with_image_owners
 from josephine.simulation.checks import check_state
 from josephine.simulation.scene import Scene, static_walls
 
@@ -188,9 +188,11 @@ def evaluate(
     density_flux="scene",
     shifting=None,
     correction=None,
+    wall_force=None,
 ):
     """One right-hand side; the terms default to the problem's (no shifting, no gradient
-    correction; with one, its matrices are computed here). Returns the pair count."""
+    correction, no wall force; with a correction, its matrices are computed here, with a wall
+    force, its rows' owners). Returns the pair count."""
     viscosity = problem.viscosity if viscosity == "scene" else viscosity
     density_flux = problem.density_flux if density_flux == "scene" else density_flux
     if correction is not None:
@@ -198,8 +200,17 @@ def evaluate(
     density_flux = with_density_gradient(
         density_flux, nb, problem.kernel, problem.ghosts, problem.gravity
     )
+    wall_force = with_image_owners(wall_force, nb, problem.ghosts)
     return evaluate_rhs(
-        nb, problem.kernel, problem.gravity, viscosity, density_flux, shifting, correction, dydt
+        nb,
+        problem.kernel,
+        problem.gravity,
+        viscosity,
+        density_flux,
+        shifting,
+        correction,
+        dydt,
+        wall_force,
     )
 
 
@@ -618,30 +629,44 @@ def section_absent_terms(problem: Problem, repeats: int) -> None:
     shifting = SCHEMES["shifting"]["deltaPlus"](schemes, physical, problem.kernel, dx)
     kgc = SCHEMES["gradientCorrection"]["kernel"](schemes, physical, problem.kernel, dx)
     dsph = SCHEMES["densityFlux"]["deltaSPH"](schemes, physical, problem.kernel, dx)
+    wall = SCHEMES["wallForce"]["monaghanKajtar"](schemes, physical, problem.kernel, dx)
     mu0 = MorrisViscosity(0.0, visc.eta2)
+    # (names of the viscosity, densityFlux, shifting, gradientCorrection, wallForce; records)
     variants = [
-        ("Morris", "Rusanov", "None", "None", visc, flux, None, None),
-        ("Morris, mu = 0", "Rusanov", "None", "None", mu0, flux, None, None),
-        ("None", "Rusanov", "None", "None", None, flux, None, None),
-        ("Morris", "None", "None", "None", visc, None, None, None),
-        ("None", "None", "None", "None", None, None, None, None),
-        ("Artificial", "Rusanov", "None", "None", artificial, flux, None, None),
-        ("Morris", "Rusanov", "deltaPlus", "None", visc, flux, shifting, None),
-        ("Artificial", "Rusanov", "deltaPlus", "None", artificial, flux, shifting, None),
-        ("Morris", "Rusanov", "None", "kernel", visc, flux, None, kgc),
-        ("None", "Rusanov", "None", "kernel", None, flux, None, kgc),
-        ("None", "deltaSPH", "None", "None", None, dsph, None, None),
-        ("Artificial", "deltaSPH", "None", "None", artificial, dsph, None, None),
+        ("Morris", "Rusanov", "None", "None", "None", visc, flux, None, None, None),
+        ("Morris, mu = 0", "Rusanov", "None", "None", "None", mu0, flux, None, None, None),
+        ("None", "Rusanov", "None", "None", "None", None, flux, None, None, None),
+        ("Morris", "None", "None", "None", "None", visc, None, None, None, None),
+        ("None", "None", "None", "None", "None", None, None, None, None, None),
+        ("Artificial", "Rusanov", "None", "None", "None", artificial, flux, None, None, None),
+        ("Morris", "Rusanov", "deltaPlus", "None", "None", visc, flux, shifting, None, None),
+        (
+            "Artificial",
+            "Rusanov",
+            "deltaPlus",
+            "None",
+            "None",
+            artificial,
+            flux,
+            shifting,
+            None,
+            None,
+        ),
+        ("Morris", "Rusanov", "None", "kernel", "None", visc, flux, None, kgc, None),
+        ("None", "Rusanov", "None", "kernel", "None", None, flux, None, kgc, None),
+        ("None", "deltaSPH", "None", "None", "None", None, dsph, None, None, None),
+        ("Artificial", "deltaSPH", "None", "None", "None", artificial, dsph, None, None, None),
+        ("Morris", "Rusanov", "None", "None", "MK", visc, flux, None, None, wall),
     ]
     nb = neighbourhood(problem)
     dydt = np.empty_like(problem.y)
     times = [[] for _ in variants]
-    for *_, v, f, sh, gc in variants:  # warm-up: compile or load each specialisation
-        evaluate(problem, nb, dydt, v, f, sh, gc)
+    for *_, v, f, sh, gc, wf in variants:  # warm-up: compile or load each specialisation
+        evaluate(problem, nb, dydt, v, f, sh, gc, wf)
     for _ in range(repeats):  # round robin, so that load changes hit all alike
-        for k, (*_, v, f, sh, gc) in enumerate(variants):
+        for k, (*_, v, f, sh, gc, wf) in enumerate(variants):
             t0 = time.perf_counter()
-            evaluate(problem, nb, dydt, v, f, sh, gc)
+            evaluate(problem, nb, dydt, v, f, sh, gc, wf)
             times[k].append(time.perf_counter() - t0)
     medians = [float(np.median(t)) for t in times]
     print(
@@ -650,14 +675,20 @@ def section_absent_terms(problem: Problem, repeats: int) -> None:
     )
     print(
         f"  {'viscosity':16s} {'densityFlux':12s} {'shifting':10s} {'gradient':9s} "
-        f"{'s/eval':>9s} {'vs the first':>13s}"
+        f"{'wallForce':10s} {'s/eval':>9s} {'vs the first':>13s}"
     )
-    for (vname, fname, sname, gname, *_), t in zip(variants, medians, strict=True):
-        print(f"  {vname:16s} {fname:12s} {sname:10s} {gname:9s} {t:9.4f} {t / medians[0]:13.3f}")
+    for (vname, fname, sname, gname, wname, *_), t in zip(variants, medians, strict=True):
+        print(
+            f"  {vname:16s} {fname:12s} {sname:10s} {gname:9s} {wname:10s} {t:9.4f} "
+            f"{t / medians[0]:13.3f}"
+        )
     print(
         "  'Morris, mu = 0' is the term present with a zero coefficient: its arithmetic is "
         "still done; None removes it. gradient kernel: the correction's matrices included; "
-        "deltaSPH: its density gradient's pre-pass included"
+        "deltaSPH: its density gradient's pre-pass included; wallForce MK: monaghanKajtar, "
+        "its rows' owners included (the lattice has no walls, so no pair is an image: what "
+        "it costs is the test of every pair's owner, which a tank pays too; the force's own "
+        "arithmetic runs on the few images within dx of a wall only)"
     )
 
 
