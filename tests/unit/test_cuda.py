@@ -347,8 +347,8 @@ def test_the_wall_force_near_the_walls_equals_the_cpu():
     scene.derivative(y, particles.m, T, cpu)
     without = np.empty_like(y)
     dataclasses.replace(scene, wall_force=None).derivative(y, particles.m, T, without)
-    # the force acts, upwards: K W(q) / r with K = 0.01 c0^2 = 4 m^2/s^2 is some 600 m/s^2
-    # at r = 0.3 dx (the corner's image below) and 700 m/s^2 at 0.4 dx; more than 10 g each
+    # the force acts, upwards: K W(q) / r with K = 0.01 c0^2 = 4 m^2/s^2 is 560 m/s^2 at
+    # r = 0.3 dx (the corner's image below) and 270 m/s^2 at 0.4 dx; more than 10 g each
     near = [corner, bottom]
     assert (cpu[near, 3] - without[near, 3] > 10 * G).all()
     stepper = CudaStepper(scene, copy.deepcopy(particles), "rk4")
