@@ -6,10 +6,11 @@ walls' ghosts in two passes and a prefix sum, the polylines' reflection safeguar
 `celllist` (a counting sort by cell on the device, the CPU's row order), `rhs` (the
 right-hand side of eq. (4) in the gather form and the absorbing zone), `correction` and
 `density_gradient` (the pre-passes of the kernel gradient correction and of delta-SPH's
-diffusion), `state` (Runge-Kutta stages, plane walls, re-sorting), `reductions` (prefix
-sums, time-step extremes, checks), `terms` (the optional terms dispatched on the device) and
-`stepper` (`CudaStepper`: the state kept on the device between steps, behind the time
-loop's backend seam, `josephine.backends`).
+diffusion), `wall_force` (the owner of each row for the wall force), `state` (Runge-Kutta
+stages, plane walls, re-sorting), `reductions` (prefix sums, time-step extremes, checks),
+`terms` (the optional terms dispatched on the device) and `stepper` (`CudaStepper`: the
+state kept on the device between steps, behind the time loop's backend seam,
+`josephine.backends`).
 
 Under numba's CUDA simulator (`NUMBA_ENABLE_CUDASIM=1` before numba.cuda is first imported)
 the same kernels run as Python on the CPU, slowly: the tests use it where no GPU is at hand.
