@@ -38,9 +38,14 @@ spacing, once:
   nearest-point rule alone gives fills it once too, but there ghosts of different sources
   appear and vanish as particles move (a still tank over a step then starts to move within
   a few hundred steps). The fluid in the corner's own wedge (between the two inward
-  normals) is nobody's image and makes no ghost. Mirroring every particle across the lines
-  of all the segments near it instead would put ghosts in the fluid and fill the solid
-  wedge two or three times over.
+  normals, past both segments' ends) is mirrored through the corner, x -> 2 q - x, as
+  some ghost-particle codes do at convex corners: its image lands in the band between
+  the two outward normals, where the segments' images overlap, and takes a third share of
+  the partition of unity there (`wedge_weights`), so that a particle in that wedge has an
+  image of its own (without one, a still tank over a step grew exponentially from such a
+  particle: 42 % of sqrt(gH) over 1e4 steps, 22 % with it). Mirroring every particle
+  across the lines of all the segments near it instead would put ghosts in the fluid and
+  fill the solid wedge two or three times over.
 
 A segment's ghost keeps the tangential velocity of its source and reflects the normal
 velocity relative to the wall's rigid-body velocity at q; a corner's ghost reverses the
@@ -343,27 +348,77 @@ def wedge_share(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, gx, gy, cutoff):
     """`convex_share` at the convex corner q between segment k (along k from q, normal n_k)
     and the other segment o (along o, normal n_o): -1 where g is outside their wedge or
     o's image there."""
+    psi_k, psi_o, psi_c = wedge_weights(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, gx, gy, cutoff)
+    if psi_k < 0.0:
+        return -1.0
+    if psi_k == 0.0:
+        return 0.0
+    return psi_k / (psi_k + psi_o + psi_c)
+
+
+@njit(inline="always", cache=True)
+def point_share(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, gx, gy, cutoff):
+    """The share of the point image g = 2 q - x through the convex corner q (`wedge_weights`)
+    of a particle x in the corner's own wedge; 0 where g lies outside the solid's wedge."""
+    psi_k, psi_o, psi_c = wedge_weights(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, gx, gy, cutoff)
+    if psi_k < 0.0 or psi_c == 0.0:
+        return 0.0
+    return psi_c / (psi_k + psi_o + psi_c)
+
+
+@njit(inline="always", cache=True)
+def wedge_weights(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, gx, gy, cutoff):
+    """The partition of unity's weights (psi_k, psi_o, psi_c) at g in the solid wedge of the
+    convex corner q between segment k and the other o (`convex_share`), psi_k = -1 where g
+    is outside the wedge or beyond o's reach:
+
+        psi_k = c_k (1 - d_k / cutoff)^2,  psi_o = c_o (1 - d_o / cutoff)^2,
+        psi_c = c_c (1 - |g - q| / cutoff)^2   (0 beyond the cut-off),
+
+    u = (phi - lo) / (hi - lo) the angle from k's side across the band [lo, hi] where the
+    images overlap (both segments' and the corner's point image of the fluid between the two
+    inward normals), c_k = (1 - c_c) cos^2(pi u / 2), c_o = (1 - c_c) sin^2(pi u / 2) and
+    the point image's angular weight c_c = sin^2(pi u) (hi - lo) / (pi / 2): whole at a
+    right angle, whose three images land on the same lattice; in proportion to the band
+    otherwise, which a lattice samples coarsely (at the breakwater's 207 degree crest,
+    the band 27 degrees wide, a whole c_c gave a kernel sum of 0.948 at the particle
+    beside the corner, against 0.972 so and 0.982 without the point image)."""
     rx, ry = gx - qx, gy - qy
     d_k = -(rx * nkx + ry * nky)
     d_o = -(rx * nox + ry * noy)
     if d_k <= 0.0 or d_o <= 0.0 or d_o >= cutoff:  # outside the wedge, or o's image
-        return -1.0
+        return -1.0, 0.0, 0.0
     wedge = _angle(kx, ky, ox, oy)
     phi = _angle(kx, ky, rx, ry)
     lo = max(0.0, wedge - 0.5 * math.pi)
     hi = min(0.5 * math.pi, wedge)
-    c_k = (
-        1.0
-        if phi <= lo
-        else 0.0
-        if phi >= hi
-        else 0.5 + 0.5 * math.cos(math.pi * (phi - lo) / (hi - lo))
+    u = min(1.0, max(0.0, (phi - lo) / (hi - lo)))
+    c_c = math.sin(math.pi * u) ** 2 * (hi - lo) / (0.5 * math.pi)
+    c_k = (1.0 - c_c) * math.cos(0.5 * math.pi * u) ** 2
+    r = math.sqrt(rx * rx + ry * ry)
+    return (
+        c_k * max(0.0, 1.0 - d_k / cutoff) ** 2,
+        (1.0 - c_c - c_k) * max(0.0, 1.0 - d_o / cutoff) ** 2,
+        c_c * max(0.0, 1.0 - r / cutoff) ** 2,
     )
-    psi_k = c_k * max(0.0, 1.0 - d_k / cutoff) ** 2
-    psi_o = (1.0 - c_k) * max(0.0, 1.0 - d_o / cutoff) ** 2
-    if psi_k == 0.0:
+
+
+@njit(inline="always", cache=True)
+def corner_point_share(walls, v, px, py, cutoff):
+    """The share of the point image 2 q - x through convex corner v (at q) of the particle x
+    (`point_share`), 0 unless x lies in the corner's own wedge, past both segments' ends."""
+    k, o = walls.joins[v, 0], walls.joins[v, 1]
+    qx, qy = walls.vertex[v, 0], walls.vertex[v, 1]
+    kx = walls.vertex[walls.segment[k, 0], 0] - qx  # along k, away from the corner
+    ky = walls.vertex[walls.segment[k, 0], 1] - qy
+    ox = walls.vertex[walls.segment[o, 1], 0] - qx  # along o, away from the corner
+    oy = walls.vertex[walls.segment[o, 1], 1] - qy
+    rx, ry = px - qx, py - qy
+    if rx * kx + ry * ky >= 0.0 or rx * ox + ry * oy >= 0.0:
         return 0.0
-    return psi_k / (psi_k + psi_o)
+    n_k, n_o = walls.normal[k], walls.normal[o]
+    gx, gy = qx - rx, qy - ry
+    return point_share(qx, qy, kx, ky, ox, oy, n_k[0], n_k[1], n_o[0], n_o[1], gx, gy, cutoff)
 
 
 @njit(inline="always", cache=True)
@@ -490,22 +545,29 @@ def _candidates(walls, cutoff, px, py, out, eos, gravity, pu, pv, prho, write):
             r = reflection_across(nx, ny)  # across the tangent
             out[kept, R00], out[kept, R00 + 1], out[kept, R00 + 2], out[kept, R00 + 3] = r
         kept += 1
-    for v in range(walls.vertex.shape[0]):  # mirrored through concave corner v
-        if not is_corner(walls, v) or is_convex(walls, v) or is_blended(walls, v):
+    for v in range(walls.vertex.shape[0]):  # mirrored through corner v
+        if not is_corner(walls, v) or is_blended(walls, v):
             continue
         qx, qy = walls.vertex[v, 0], walls.vertex[v, 1]
         r = math.sqrt((px - qx) ** 2 + (py - qy) ** 2)
         if r >= cutoff or r == 0.0:
             continue
-        feature, s, _, _, _ = nearest_feature(walls, 2.0 * qx - px, 2.0 * qy - py, -1)
-        if feature != n_s + v:
-            continue
+        share = 1.0
+        if is_convex(walls, v):
+            share = corner_point_share(walls, v, px, py, cutoff)
+            if share == 0.0:
+                continue
+            s = walls.joins[v, 0]
+        else:
+            feature, s, _, _, _ = nearest_feature(walls, 2.0 * qx - px, 2.0 * qy - py, -1)
+            if feature != n_s + v:
+                continue
         if write:
             nx, ny = (px - qx) / r, (py - qy) / r
             out[kept, X], out[kept, Y], out[kept, U], out[kept, V], out[kept, RHO] = _ghost_of(
                 walls, eos, gravity, True, s, qx, qy, nx, ny, px, py, pu, pv, prho
             )
-            out[kept, SHARE] = 1.0
+            out[kept, SHARE] = share
             out[kept, R00] = -1.0  # through the corner: -I
             out[kept, R00 + 1] = 0.0
             out[kept, R00 + 2] = 0.0

@@ -13,13 +13,20 @@ every iteration as in the run. Each iteration moves a particle by
 
 (about 0.6 of the way to its balance: a Gaussian's sum has curvature near 2 / eps^2).
 
+The start is first moved off the walls (`off_the_walls`): the lattice's stairs leave sites a
+few hundredths of dx from a slope (or from the lid in a shoreline's wedge), which pair with
+their own images at r -> 0, where the Gaussian's gradient vanishes, so that nothing pushes
+them off the wall; each site nearer a wall than dx / 2 is moved out to dx / 2 (halfway
+between two walls nearer together than dx).
+
 The still surface is mirrored as a lid while packing (the highest surfaceLevel, a region's
 top standing for one not given), so that the particles under it stay at rest; what the lid
 cannot stand for stays on the lattice (`held`): the particles within the kernel's reach of
-any other free surface (a point of the lattice that no region fills and no wall hides), and
-those in a wedge between the lid and a wall thinner than the reach (a shoreline), where the
-two mirrors would squeeze the packing through the bed. No move may take a particle nearer a
-wall than dx / 4 unless it was nearer already.
+any other free surface (a point of the lattice that no region fills and no wall hides). A
+shoreline's wedge between the lid and a sloping bed is packed as the rest once its start
+is off the walls (held on the lattice from the stairs instead, its kernel sums stayed at
+0.75-1.24 where the water is 1 to 4 dx deep; packed, 0.89-1.01). No move may take a
+particle nearer a wall than dx / 4 unless it was nearer already.
 """
 
 from __future__ import annotations
@@ -62,6 +69,7 @@ STEP_FACTOR = 0.3  # C
 LARGEST_MOVE = 0.1  # of dx, per iteration
 CLOSEST_TO_A_WALL = 0.25  # of dx
 CONVERGED = 1e-4  # of dx: the largest move at which packing stops
+SOUND_START_ITERATIONS = 50  # most rounds of `off_the_walls`
 BLOCK = 64
 
 
@@ -92,16 +100,16 @@ def pack_particles(
     `walls`, and what packing did. Every particle has the lattice cell's volume dx^2."""
     planes, lines = walls_with_lid(walls, still_level(regions))
     cutoff = kernel.cutoff
-    to_walls = distances_to_walls(xy, planes, lines)
-    held = held_on_the_lattice(xy, regions, planes, lines, to_walls, dx, cutoff)
+    start = off_the_walls(xy, planes, lines, dx)
+    held = held_on_the_lattice(start, regions, planes, lines, dx, cutoff)
     eos = tait_eos(physical.rho0, physical.c0)
     gravity = np.zeros(DIM)  # the ghosts' density is not used: only their volume dx^2
     y = np.zeros((len(xy), N_STATE))
-    y[:, :2] = xy
+    y[:, :2] = start
     y[:, RHO] = eos.rho0
     m = np.full(len(xy), eos.rho0 * dx * dx)
     moving = ~held
-    distance = to_walls.min(axis=1)
+    distance = distances_to_walls(start, planes, lines).min(axis=1)
 
     def sums_and_gradients():
         ghosts = wall_ghosts(y, m, planes, lines, cutoff, eos, gravity)
@@ -156,6 +164,48 @@ def spread(sums, moving) -> tuple[float, float, float]:
     return float(s.min()), float(s.max()), float(np.sqrt(np.mean((s - 1.0) ** 2)))
 
 
+def off_the_walls(xy: np.ndarray, planes: Walls, lines, dx: float) -> np.ndarray:
+    """The sites `xy` with those nearer a wall (the lid among them) than dx / 2 moved out to
+    dx / 2 from it along its normal, or to halfway between two walls nearer together than
+    dx: descent of the penalty E = 1/2 sum_w (dx / 2 - d_w)^2 over the walls nearer than
+    dx / 2,
+
+        x <- x + 1/2 sum_w (dx / 2 - d_w) grad d_w,
+
+    until no site moves by more than CONVERGED dx (grad d_w, the wall's unit normal at the
+    site's nearest wall point, by central differences of `distances_to_walls`; the step 1/2
+    halves the gap to dx / 2 from one wall and lands halfway between two facing walls at
+    once). dx / 2 is where the lattice's first row stands from a wall along its own lines;
+    a site the lattice's stairs leave a few hundredths of dx from a slope pairs with its own
+    image at r -> 0, where the Gaussian's gradient vanishes and nothing pushes it off the
+    bed. Sites dx / 2 or farther from every wall stay put."""
+    xy = np.array(xy, dtype=float)
+    h = 1e-3 * dx
+    for _ in range(SOUND_START_ITERATIONS):
+        short = np.clip(0.5 * dx - distances_to_walls(xy, planes, lines), 0.0, None)
+        near = short.max(axis=1) > 0.0
+        if not near.any():
+            break
+        p, s = xy[near], short[near]
+        move = 0.5 * np.column_stack(
+            [
+                (
+                    s
+                    * (
+                        distances_to_walls(p + e, planes, lines)
+                        - distances_to_walls(p - e, planes, lines)
+                    )
+                ).sum(axis=1)
+                / (2.0 * h)
+                for e in ((h, 0.0), (0.0, h))
+            ]
+        )
+        xy[near] += move
+        if np.hypot(move[:, 0], move[:, 1]).max() < CONVERGED * dx:
+            break
+    return xy
+
+
 def walls_with_lid(walls: tuple[WallSettings, ...], level: float) -> tuple[Walls, Polylines]:
     """The walls at rest with the still surface y = level mirrored as one more plane (the
     last of the planes), and the polylines (None without any)."""
@@ -168,12 +218,10 @@ def walls_with_lid(walls: tuple[WallSettings, ...], level: float) -> tuple[Walls
     return lid, static_polylines(lines, n) if lines else None
 
 
-def held_on_the_lattice(xy, regions, planes: Walls, lines, to_walls, dx, cutoff) -> np.ndarray:
+def held_on_the_lattice(xy, regions, planes: Walls, lines, dx, cutoff) -> np.ndarray:
     """Which sites stay on the lattice: those within `cutoff` of a free surface the lid does
     not mirror (a lattice point there that no region fills and that lies in front of every
-    wall and under the lid), and those where the lid (the last plane) and a wall are nearer
-    together than `cutoff`; to_walls: the sites' distances to the walls
-    (`distances_to_walls`)."""
+    wall and under the lid)."""
     reach = int(np.ceil(cutoff / dx))
     i, j = np.meshgrid(np.arange(-reach, reach + 1), np.arange(-reach, reach + 1))
     near = (i**2 + j**2) * dx * dx < cutoff * cutoff
@@ -186,10 +234,6 @@ def held_on_the_lattice(xy, regions, planes: Walls, lines, to_walls, dx, cutoff)
         open_ = ~inside_regions(points, regions)
         open_ &= (distances_to_walls(points, planes, lines) > 0.0).all(axis=1)
         held[first : first + chunk] = open_.reshape(len(sites), -1).any(axis=1)
-    lid = len(planes.point) - 1
-    others = np.delete(to_walls, lid, axis=1)
-    if others.shape[1]:
-        held |= to_walls[:, lid] + others.min(axis=1) < cutoff
     return held
 
 

@@ -12,7 +12,12 @@ from josephine.errors import JosephineError
 from josephine.kernels.gaussian import gaussian_kernel
 from josephine.neighbours.celllist import build_neighbourhood
 from josephine.particles.generate import lattice_in_region
-from josephine.particles.packing import kernel_sums, pack_particles, walls_with_lid
+from josephine.particles.packing import (
+    kernel_sums,
+    off_the_walls,
+    pack_particles,
+    walls_with_lid,
+)
 from josephine.particles.state import N_STATE, RHO
 from josephine.physics.eos import tait_eos
 
@@ -98,23 +103,24 @@ def test_a_flat_tank_is_packed_already(tmp_path):
     packed, report = pack(s, xy)
     assert report.iterations == 1  # stopped at once: no move above 1e-4 dx
     assert np.abs(packed - xy).max() < 1e-4 * DX
-    # no other free surface than the lid's; held: the 6 sites of each top corner where the
-    # lid and a side wall are nearer together than the reach (i + j < 3 in spacings), as a
-    # shoreline's wedge is (harmless at a right angle, where the lattice is balanced)
-    assert report.held == 12
+    # no other free surface than the lid's: nothing held, the corners between the lid and
+    # the side walls balanced as the rest (their right angles are the planar corner rule)
+    assert report.held == 0
 
 
 def test_packing_along_a_ramp(tmp_path):
     """Along the 1:20 ramp the lattice's stairs spread the kernel sums over 0.8-1.3 (RMS
-    deviation 0.056 over the moving particles); packed, all are within 2 % of one (measured
-    0.988-1.006 at the ramp's toe, RMS 0.003: the moves are stopped at convergence or at 200
-    iterations while a few particles by the corners still rearrange), the particles in front
-    of every wall, none nearer one than dx/4 unless it started nearer, and none more than a
-    spacing from its site."""
-    s, xy = lattice(ramp_case(tmp_path, {}))
+    deviation 0.056 over the moving particles), and still over 0.80-1.22 (RMS 0.047) once
+    the start is moved off the walls (`off_the_walls`: no site nearer than dx / 2); packed
+    for 1000 iterations, all are within 2 % of one (measured 0.983-1.007 at the ramp's toe,
+    RMS 0.002), the particles in front of every wall, none nearer one than dx/4 unless it
+    started nearer, and none more than a spacing from its site. The default 200 iterations
+    leave the rows by the toe still rearranging (0.995-1.085 there: the start moved off the
+    ramp presses on the flat bed's first rows)."""
+    s, xy = lattice(ramp_case(tmp_path, {"iterations": 1000}))
     packed, report = pack(s, xy)
-    assert report.sums_before[0] < 0.85 and report.sums_before[1] > 1.25
-    assert report.sums_before[2] > 0.05
+    assert report.sums_before[0] < 0.85 and report.sums_before[1] > 1.2
+    assert report.sums_before[2] > 0.04
     assert 0.98 < report.sums_after[0] and report.sums_after[1] < 1.02
     assert report.sums_after[2] < 0.005
     planes, lines = walls_with_lid(s.walls, DEPTH)
@@ -151,17 +157,41 @@ def test_a_free_side_stays_on_the_lattice(tmp_path):
     assert not moved[xy[:, 0] > 0.305 - KERNEL.cutoff].any()
 
 
-def test_a_shoreline_stays_on_the_lattice(tmp_path):
-    """Water to the shoreline (x = 0.9 m): where the wedge between the lid and the bed is
-    thinner than the kernel's reach (depth 0.08 - 0.1 (x - 0.1) under 3 eps: x > 0.5 m) the
-    sites keep their lattice positions, and the deeper ones along the bed are packed."""
+def test_the_start_moves_off_the_walls(tmp_path):
+    """Water to the shoreline over the 1:10 bed: the lattice's stairs leave sites as near as
+    0.05 dx to the bed; `off_the_walls` moves the 35 nearer than dx / 2 in water deeper than
+    dx out to dx / 2 from it (to CONVERGED, 1e-4 dx), and the 5 in water thinner than dx
+    (the shoreline's last columns) halfway between the bed and the lid (to 1e-12 dx: two
+    facing walls are balanced in one step); the others stay where they are."""
+    s, xy = lattice(slope_case(tmp_path, [(0, 0), (0.1, 0), (0.9, 0.08), (0, 0.08)]))
+    planes, lines = walls_with_lid(s.walls, 0.08)
+    before = distances_to_walls(xy, planes, lines)
+    start = off_the_walls(xy, planes, lines, DX)
+    after = np.sort(distances_to_walls(start, planes, lines), axis=1)
+    assert before.min() < 0.06 * DX
+    thin = after[:, 0] + after[:, 1] < DX
+    assert thin.sum() == 5
+    assert np.abs(after[thin, 0] - after[thin, 1]).max() < 1e-12 * DX
+    assert after[~thin, 0].min() > (0.5 - 1e-4) * DX
+    moved = np.hypot(*(start - xy).T) > 0.0
+    assert moved.sum() == 40
+    assert (before[~moved].min(axis=1) >= 0.5 * DX - 1e-12).all()
+
+
+def test_a_shoreline_is_packed(tmp_path):
+    """The shoreline's wedge between the lid and the bed is packed as the rest once its start
+    is off the walls: no site held, none nearer a wall than dx / 4, and the kernel sums' RMS
+    deviation from one down from 0.065 to 0.015 (measured; the last columns, in water
+    thinner than dx, keep sums up to 1.20: their particles cannot spread nearer the
+    shoreline without coming within dx / 4 of the bed or the lid)."""
     s, xy = lattice(slope_case(tmp_path, [(0, 0), (0.1, 0), (0.9, 0.08), (0, 0.08)]))
     packed, report = pack(s, xy)
-    moved = np.hypot(*(packed - xy).T) > 0.0
-    depth = 0.08 - 0.1 * np.maximum(xy[:, 0] - 0.1, 0.0)
-    # the lid's and the bed's distances add to the depth less a fraction of dx at 1:10
-    assert not moved[depth < KERNEL.cutoff - 0.1 * DX].any()
-    assert moved[(depth > KERNEL.cutoff + DX) & (xy[:, 0] > 0.1)].any()
+    assert report.held == 0
+    planes, lines = walls_with_lid(s.walls, 0.08)
+    assert distances_to_walls(packed, planes, lines).min() >= 0.25 * DX
+    assert report.sums_before[2] > 0.06
+    assert report.sums_after[2] < 0.02  # measured 0.015
+    assert report.sums_after[1] < 1.25  # measured 1.20
 
 
 def test_packing_is_read_from_particle_dict(tmp_path):

@@ -16,6 +16,7 @@ from josephine.boundaries.ghosts import make_ghosts
 from josephine.boundaries.polylines import (
     concave_share,
     convex_share,
+    corner_point_share,
     ghosts_with_polylines,
     nearest_feature,
     polyline_distances,
@@ -27,6 +28,7 @@ from josephine.boundaries.polylines import (
 from josephine.case.settings import FlapSettings
 from josephine.kernels.gaussian import gaussian_kernel
 from josephine.particles.generate import inside_polygon
+from josephine.particles.state import N_STATE, RHO, U, V, X, Y
 from josephine.physics.eos import sound_speed, tait_eos
 from josephine.simulation.scene import static_walls
 
@@ -108,7 +110,8 @@ def test_right_angled_corner_is_the_planar_corner_rule():
 def test_ghosts_fill_the_solid_once_at_right_angled_corners(bed):
     """On a lattice aligned with the bed every ghost lands on a lattice point of the solid:
     the kernel sum is exactly the bulk's at every particle near the bed, convex corners
-    (shared between the two segments' images) and concave ones alike. Mirroring each
+    (shared between the two segments' images and the corner's point image) and concave
+    ones alike. Mirroring each
     particle across every segment line within reach instead fills a convex corner's wedge
     twice (sums up to 1.27 here) and leaves ghosts in the fluid."""
     outline = [*bed, (0.6, 0.3), (0.0, 0.3)]
@@ -121,6 +124,31 @@ def test_ghosts_fill_the_solid_once_at_right_angled_corners(bed):
     np.testing.assert_allclose(sums, 1.0, atol=1e-9)
     # and none in the fluid
     assert not inside_polygon(ghosts.x, np.asarray(outline)).any()
+
+
+def test_fluid_past_a_convex_corner_has_its_point_image():
+    """The particle diagonal to a step's convex corner q, past both segments' ends (no
+    segment mirrors it), has the image 2 q - x through the corner: on the bisector of the
+    solid's quadrant the point image's weight is whole (c_c = 1, `wedge_weights`), so the
+    ghost has the source's whole mass, the velocity reversed and the mirror -I. A particle
+    beside the vertical wall below the corner is mirrored across it and has no point
+    image."""
+    bed = [(0.0, 0.0), (0.3, 0.0), (0.3, 0.05), (0.6, 0.05)]
+    lines = static_polylines([(bed, "left")], 0)
+    y = np.zeros((2, N_STATE))
+    y[:, X : Y + 1] = [(0.295, 0.055), (0.295, 0.045)]
+    y[:, U : V + 1] = [(0.1, -0.2), (0.0, 0.0)]
+    y[:, RHO] = 1000.0
+    m = np.full(2, 0.1)
+    ghosts = polyline_ghosts(y, m, lines, CUTOFF, EOS, np.zeros(2))
+    mine = np.flatnonzero(ghosts.source == 0)
+    assert len(mine) == 1
+    np.testing.assert_allclose(ghosts.x[mine[0]], (0.305, 0.045), atol=1e-15)
+    np.testing.assert_allclose(ghosts.u[mine[0]], (-0.1, 0.2), atol=1e-15)
+    assert ghosts.m[mine[0]] == pytest.approx(0.1, rel=1e-12)
+    np.testing.assert_array_equal(ghosts.reflection[mine[0]], (-1.0, 0.0, 0.0, -1.0))
+    beside = np.flatnonzero(ghosts.source == 1)
+    assert not (ghosts.reflection[beside] == (-1.0, 0.0, 0.0, -1.0)).all(axis=1).any()
 
 
 def test_ghosts_fill_the_solid_once_at_oblique_corners():
@@ -144,28 +172,35 @@ def test_ghosts_fill_the_solid_once_at_oblique_corners():
 
 
 def test_convex_shares_add_up_to_one():
-    """In a convex corner's wedge the two segments' ghosts share their mass: w_k + w_o = 1,
-    1 against a segment's own side, 0 where its image ends; -1 (the nearest-point rule
-    alone) outside the wedge or beyond the cut-off of the other segment."""
+    """In a convex corner's wedge the two segments' ghosts and the corner's point image (of
+    the fluid past both segments' ends, `corner_point_share`) share their mass:
+    w_k + w_o + w_c = 1, w_k = 1 against a segment's own side, 0 where its image ends; -1
+    (the nearest-point rule alone) outside the wedge or beyond the cut-off of the other
+    segment."""
     shares = njit(lambda w, k, x, y: convex_share(w, k, x, y, CUTOFF))
+    point = njit(lambda w, v, x, y: corner_point_share(w, v, x, y, CUTOFF))
     for bed in ([(0.0, 0.0), (0.3, 0.0), (0.3, -0.2)], [(0.0, 0.0), (0.3, 0.0), (0.5, -0.1)]):
         lines = static_polylines([(bed, "left")], 0)
         rng = np.random.default_rng(2)
-        inside = 0
+        inside = pointed = 0
         points = np.column_stack(
             [0.3 + rng.uniform(-0.04, 0.04, 400), rng.uniform(-0.04, 0.01, 400)]
         )
         for gx, gy in points:
             a, b = shares(lines, 0, gx, gy), shares(lines, 1, gx, gy)
+            c = point(lines, 1, 0.6 - gx, -gy)  # the ghost of the source 2 q - g
             r = np.array([gx - 0.3, gy])
             d_bed, d_other = -r @ lines.normal[0], -r @ lines.normal[1]
             if d_bed <= 0.0 or d_other <= 0.0:  # in the fluid: no share
-                assert a == b == -1.0
+                assert a == b == -1.0 and c == 0.0
             elif d_bed < CUTOFF and d_other < CUTOFF:  # both images there
                 inside += 1
-                assert 0.0 <= a <= 1.0 and a + b == pytest.approx(1.0, abs=1e-12)
-        assert inside > 50
-        assert shares(lines, 0, 0.285, -0.0005) == pytest.approx(1.0, abs=1e-3)  # by the bed
+                assert 0.0 <= a <= 1.0 and 0.0 <= c <= 1.0
+                assert a + b + c == pytest.approx(1.0, abs=1e-12)
+                pointed += c > 0.0
+        assert inside > 50 and pointed > 20
+        # by the bed (phi = 0.4 degrees: 1 - w_k grows as phi^2, the point image's c_c fastest)
+        assert shares(lines, 0, 0.285, -0.0001) == pytest.approx(1.0, abs=1e-3)
     # just behind the 1:2 slope, 0.02 m from the corner
     assert shares(lines, 1, 0.31776, -0.00921) == pytest.approx(1.0, abs=1e-2)
 

@@ -4,10 +4,10 @@ first row after a prefix sum), and the reflection safeguard, one thread a partic
 
 The loops over the walls' arrays are those of the CPU's functions of the same names; each
 step of them is the CPU's own function of scalars (`along`, `nearer_feature`, `in_front`,
-`rigid_motion`, `mirrored_state`, `turns_away`, `wedge_share`, `band_share`,
-`reflected_back`), since
+`rigid_motion`, `mirrored_state`, `turns_away`, `wedge_share`, `point_share`,
+`band_share`, `reflected_back`), since
 under numba's simulator an njit function called from a kernel takes no device array. The
-ghosts come in the CPU's order, source by source, segments before concave corners; the
+ghosts come in the CPU's order, source by source, segments before corners; the
 planes then mirror the fluid and these ghosts (`josephine.backends.cuda.ghosts`, as
 `ghosts_with_polylines`).
 """
@@ -28,6 +28,7 @@ from josephine.boundaries.polylines import (
     in_front,
     mirrored_state,
     nearer_feature,
+    point_share,
     reflected_back,
     rigid_motion,
     turns_away,
@@ -138,6 +139,22 @@ def convex_share(walls, k, gx, gy, cutoff):
 
 
 @cuda.jit(device=True, inline="always")
+def corner_point_share(walls, v, px, py, cutoff):
+    k, o = walls.joins[v, 0], walls.joins[v, 1]
+    qx, qy = walls.vertex[v, 0], walls.vertex[v, 1]
+    kx = walls.vertex[walls.segment[k, 0], 0] - qx
+    ky = walls.vertex[walls.segment[k, 0], 1] - qy
+    ox = walls.vertex[walls.segment[o, 1], 0] - qx
+    oy = walls.vertex[walls.segment[o, 1], 1] - qy
+    rx, ry = px - qx, py - qy
+    if rx * kx + ry * ky >= 0.0 or rx * ox + ry * oy >= 0.0:
+        return 0.0
+    nkx, nky = walls.normal[k, 0], walls.normal[k, 1]
+    nox, noy = walls.normal[o, 0], walls.normal[o, 1]
+    return point_share(qx, qy, kx, ky, ox, oy, nkx, nky, nox, noy, qx - rx, qy - ry, cutoff)
+
+
+@cuda.jit(device=True, inline="always")
 def is_blended(walls, v):
     return is_corner(walls, v) and not is_convex(walls, v) and walls.angle[v] >= BLENDED_FROM
 
@@ -210,23 +227,30 @@ def _candidates(walls, cutoff, eos, gravity, y, m, i, ghosts, first, write):
             )
             _put(ghosts, first + kept, state, share * m[i], i, reflection_across(nx, ny))
         kept += 1
-    for v in range(walls.vertex.shape[0]):  # mirrored through concave corner v
-        if not is_corner(walls, v) or is_convex(walls, v) or is_blended(walls, v):
+    for v in range(walls.vertex.shape[0]):  # mirrored through corner v
+        if not is_corner(walls, v) or is_blended(walls, v):
             continue
         qx, qy = walls.vertex[v, 0], walls.vertex[v, 1]
         r = math.sqrt((px - qx) ** 2 + (py - qy) ** 2)
         if r >= cutoff or r == 0.0:
             continue
-        feature, s, _, _, _ = nearest_feature(walls, 2.0 * qx - px, 2.0 * qy - py)
-        if feature != n_s + v:
-            continue
+        share = 1.0
+        if is_convex(walls, v):
+            share = corner_point_share(walls, v, px, py, cutoff)
+            if share == 0.0:
+                continue
+            s = walls.joins[v, 0]
+        else:
+            feature, s, _, _, _ = nearest_feature(walls, 2.0 * qx - px, 2.0 * qy - py)
+            if feature != n_s + v:
+                continue
         if write:
             nx, ny = (px - qx) / r, (py - qy) / r
             wu, wv, wax, way = wall_motion_at(walls, s, qx, qy)
             state = mirrored_state(
                 eos, g_x, g_y, True, wu, wv, wax, way, qx, qy, nx, ny, px, py, pu, pv, prho
             )
-            _put(ghosts, first + kept, state, m[i], i, (-1.0, 0.0, 0.0, -1.0))  # -I
+            _put(ghosts, first + kept, state, share * m[i], i, (-1.0, 0.0, 0.0, -1.0))  # -I
         kept += 1
     return kept
 
