@@ -59,14 +59,15 @@ it mirrors the fluid (`ghosts_with_polylines`): the planar corner rule, exact wh
 at right angles.
 
 **Known limits** (README, "Walls"; tests/stability/test_still_bathymetry.py). Still water
-over a step holds the flat tank's bounds for about 1500 steps, then a slow instability grows
-at the convex corner: there a ghost's share depends on where it lies, so the forces between
-a particle and the image of another are no longer the mirror pairs of a plane, which keep
-the mirrored system conservative (a 1:20 ramp's convex top, 183 degrees, too). Along a
-slope the lattice of josephineParticles stairs down the wall and leaves particles a fraction
-of dx from it, which the first steps throw about (as beside an infinite inclined plane):
-`packing {}` (josephine.particles.packing) fits the start to the ghosts. Such particles
-also pair with their own images, the Gaussian's gradient vanishing at r -> 0. At a blended
+over a step holds the flat tank's bounds for 2000 steps, then a slow instability still grows
+at the convex corner (22 % of sqrt(gH) by 1e4 steps): there a ghost's share depends on where
+it lies, so the forces between a particle and the image of another are no longer the
+mirror pairs of a plane, which keep the mirrored system conservative (a 1:20 ramp's convex
+top, 183 degrees, too). Along a slope the lattice of josephineParticles stairs down the
+wall and leaves particles a fraction of dx from it, which the first steps throw about (as
+beside an infinite inclined plane): `packing {}` (josephine.particles.packing) moves them
+off the wall and fits the start to the ghosts. Such particles also pair with their own
+images, the Gaussian's gradient vanishing at r -> 0. At a blended
 concave corner a particle within a spacing of the corner loses the share of its image
 across the farther segment as it approaches the nearer one, so that its own images stop
 pushing it off the wall and it is drawn in (the breakwater's 1:2 toes). A boundary that

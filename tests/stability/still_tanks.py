@@ -108,9 +108,11 @@ CASES = {
 }
 
 
-def still_case(root: Path, name: str, steps: int, packed: bool = False) -> Path:
+def still_case(
+    root: Path, name: str, steps: int, packed: bool = False, schemes: dict | None = None
+) -> Path:
     """Case `name` of CASES in `root`, run for about `steps` steps of DT; `packed`: its
-    start lattice packed (`packing {}` in particleDict)."""
+    start lattice packed (`packing {}` in particleDict); `schemes`: sphSchemes entries."""
     walls, fluid = CASES[name]()
     end = steps * DT
     packing = {"packing": {}} if packed else {}
@@ -119,6 +121,7 @@ def still_case(root: Path, name: str, steps: int, packed: bool = False) -> Path:
         control={"endTime": end, "deltaT": 1e-5, "maxCo": 0.4, "writeInterval": end},
         particles={"dx": DX, "walls": walls, "fluid": fluid, **packing},
         physical={"rho0": RHO0, "c0": 10.0 * SPEED, "mu": 0.0},
+        schemes=schemes,
     )
 
 
