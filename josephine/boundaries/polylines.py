@@ -182,8 +182,8 @@ def static_polylines(lines, first_wall: int) -> Polylines:
 
 
 # The mirror rule's arithmetic is in functions of scalars (`along`, `nearer_feature`,
-# `rigid_motion`, `mirrored_state`, `turns_away`, `wedge_share`, `band_share`, `in_front`,
-# `reflected_back`), which the device's kernels share
+# `rigid_motion`, `mirrored_state`, `turns_away`, `wedge_share`, `point_share`, `band_share`,
+# `in_front`, `reflected_back`), which the device's kernels share
 # (`josephine.backends.cuda.polylines`: under numba's simulator an njit function called from
 # a kernel takes no device array); the functions of the walls' arrays below loop over them.
 @njit(inline="always", cache=True)

@@ -175,10 +175,8 @@ def off_the_walls(xy: np.ndarray, planes: Walls, lines, dx: float) -> np.ndarray
     until no site moves by more than CONVERGED dx (grad d_w, the wall's unit normal at the
     site's nearest wall point, by central differences of `distances_to_walls`; the step 1/2
     halves the gap to dx / 2 from one wall and lands halfway between two facing walls at
-    once). dx / 2 is where the lattice's first row stands from a wall along its own lines;
-    a site the lattice's stairs leave a few hundredths of dx from a slope pairs with its own
-    image at r -> 0, where the Gaussian's gradient vanishes and nothing pushes it off the
-    bed. Sites dx / 2 or farther from every wall stay put."""
+    once). dx / 2 is where the lattice's first row stands from a wall along its own lines.
+    Sites dx / 2 or farther from every wall stay put."""
     xy = np.array(xy, dtype=float)
     h = 1e-3 * dx
     for _ in range(SOUND_START_ITERATIONS):
@@ -186,20 +184,12 @@ def off_the_walls(xy: np.ndarray, planes: Walls, lines, dx: float) -> np.ndarray
         near = short.max(axis=1) > 0.0
         if not near.any():
             break
-        p, s = xy[near], short[near]
-        move = 0.5 * np.column_stack(
-            [
-                (
-                    s
-                    * (
-                        distances_to_walls(p + e, planes, lines)
-                        - distances_to_walls(p - e, planes, lines)
-                    )
-                ).sum(axis=1)
-                / (2.0 * h)
-                for e in ((h, 0.0), (0.0, h))
-            ]
-        )
+        p = xy[near]
+        across = [  # 2 h grad d_w, along x and y
+            distances_to_walls(p + e, planes, lines) - distances_to_walls(p - e, planes, lines)
+            for e in ((h, 0.0), (0.0, h))
+        ]
+        move = 0.5 * np.column_stack([(short[near] * a).sum(axis=1) / (2.0 * h) for a in across])
         xy[near] += move
         if np.hypot(move[:, 0], move[:, 1]).max() < CONVERGED * dx:
             break
