@@ -124,6 +124,7 @@ def channel_of_case(
             depth=settings.particles.still_water_level,
             zone_start=zone_start,
             periods=periods,
+            ramp_time=piston.ramp_time,
             g=abs(settings.physical.gravity[1]),
         )
     except ValueError as err:

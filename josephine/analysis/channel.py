@@ -1,14 +1,22 @@
 """Wave-channel analysis from gauge records: what the paper's figure 5 tabulates, plus the
 wave height against Biesel, its decay along the channel, and the absorber's reflection.
 
-Methods (all over the last `periods` whole wave periods of the record):
+Methods (all over the last `periods` whole wave periods of the record, and on the gauges
+between one wavelength from the piston and the absorbing zone that the established train
+has reached when those periods begin: the end of the piston's start-up ramp travels at the
+group velocity c_g, so a gauge at x counts when t_start >= t_ramp + x / c_g; a gauge still
+in the train's front over the window sees a wave that grows, which reads as a decay along
+the channel):
 
 - wave height H at a gauge: mean crest-to-trough height over those periods (temporal);
-- wavelength L_s: from the phase of the fundamental along the gauges between one wavelength
-  from the piston and the absorbing zone (spatial: the phase grows by 2 pi per wavelength);
+- wavelength L_s: from the phase of the fundamental along those gauges (spatial: the phase
+  grows by 2 pi per wavelength), against linear theory L_t and against Fenton's third order
+  L_t3 with the mean height over the same gauges (amplitude dispersion: in deep water
+  L_t3 / L_t - 1 = (kH/2)^2, 5.4 % for the 2 Hz wave 0.03 m high in 0.3 m);
 - reflection K_R: incident and reflected waves separated by least squares over those gauges
   (`waves.incident_reflected`, Goda & Suzuki's method generalised to N gauges, with the
-  measured decay), compared at the centre of the gauges;
+  measured wavenumber 2 pi / L_s and decay: at linear theory's wavenumber a wave 6 % longer
+  reads as 5 % reflected), compared at the centre of the gauges;
 - decay: the fitted slope of ln(first-harmonic amplitude) along the gauges, per wavelength.
 """
 
@@ -26,7 +34,11 @@ from josephine.analysis.waves import (
     wavelength_from_phases,
     whole_periods,
 )
-from josephine.physics.wavetheory import biesel_height_over_stroke, linear_wavenumber
+from josephine.physics.wavetheory import (
+    biesel_height_over_stroke,
+    group_velocity,
+    linear_wavenumber,
+)
 
 
 @dataclass(frozen=True)
@@ -34,7 +46,7 @@ class ChannelResult:
     frequency: float
     wavelength: float  # L_s, SPH (m)
     linear: float  # L_t, linear dispersion = Stokes 2nd order (m)
-    stokes3: float  # L_t3, Fenton's third order with the measured height (m)
+    stokes3: float  # L_t3, Fenton's third order with the mean height over the gauges (m)
     height: float  # H at the gauge nearest two wavelengths from the piston (m)
     height_x: float  # that gauge's position (m)
     biesel: float  # Biesel's first-order height for the stroke (m)
@@ -91,9 +103,12 @@ def analyse_channel(
     depth: float,
     zone_start: float,
     periods: int = 5,
+    ramp_time: float = 0.0,
     g: float = 9.81,
 ) -> ChannelResult:
-    """Analyse gauge records eta (T, n_gauges) at positions x over the last `periods`."""
+    """Analyse gauge records eta (T, n_gauges) at positions x over the last `periods`, on the
+    gauges that the train established at `ramp_time` (the end of the wavemaker's start-up)
+    has reached by then (the module's methods)."""
     omega = 2.0 * math.pi * frequency
     k_lin = linear_wavenumber(omega, depth, g)
     l_lin = 2.0 * math.pi / k_lin
@@ -111,16 +126,28 @@ def analyse_channel(
             f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
             f"the absorbing zone at {zone_start:.3g} m"
         )
+    reached = group_velocity(omega, depth, g) * (tw[0] - ramp_time)
+    if (usable & (x <= reached)).sum() < 3:
+        raise ValueError(
+            f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
+            f"x = {reached:.3g} m, as far as the train established at t = {ramp_time:.3g} s "
+            f"has come when the periods analysed begin (t = {tw[0]:.3g} s): analyse later "
+            "periods (a later -until, or run longer)"
+        )
+    usable &= x <= reached
     xs = x[usable]
     z = np.array([harmonic(tw, ew[:, g_], omega) for g_ in np.flatnonzero(usable)])
     wavelength = wavelength_from_phases(xs, z)
     target = 2.0 * l_lin
     near = np.flatnonzero(usable)[np.argmin(np.abs(xs - target))]
     height = crest_to_trough(tw, ew[:, near], frequency)
-    k3 = stokes3_wavenumber(omega, depth, height, g)
+    mean_height = np.mean(
+        [crest_to_trough(tw, ew[:, g_], frequency) for g_ in np.flatnonzero(usable)]
+    )
+    k3 = stokes3_wavenumber(omega, depth, float(mean_height), g)
     slope = np.polyfit(xs, np.log(np.abs(z)), 1)[0]
     decay = 1.0 - math.exp(slope * wavelength)
-    a_in, a_re = incident_reflected(xs, z, k_lin, decay=-slope)
+    a_in, a_re = incident_reflected(xs, z, 2.0 * math.pi / wavelength, decay=-slope)
     return ChannelResult(
         frequency=frequency,
         wavelength=wavelength,

@@ -126,6 +126,65 @@ def test_channel_analysis_window_and_too_short_records():
         analyse_channel(t[:200], eta[:200], x, **common)
 
 
+def test_channel_analysis_leaves_out_the_gauges_the_established_train_has_not_reached():
+    """The 2 Hz channel's train (h = 0.3 m, ramp 1 s, records to 8 s): a linear wave 0.03 m
+    high at the piston that loses exactly 1 % a wavelength, behind a front that travels at
+    the group velocity (0.39 m/s: at the window's start, t = 5.5 s, the established train
+    has come 1.76 m, and the gauges from 1.875 m on see it grow). On the gauges it has
+    reached the analysis gives the wave's own decay, wavelength and height; with the front's
+    gauges too, as it took them before, it read 11 % a wavelength. Records that end before
+    the train reaches 3 gauges are refused, saying why."""
+    from josephine.analysis.channel import analyse_channel
+    from josephine.physics.wavetheory import group_velocity
+
+    f, depth, ramp = 2.0, 0.3, 1.0
+    omega = 2 * math.pi * f
+    k = linear_wavenumber(omega, depth)
+    cg = group_velocity(omega, depth)
+    t = np.arange(0.0, 8.0 + 1e-9, 0.01)
+    x = np.arange(0.25, 2.751, 0.125)
+    rate = -math.log(0.99) * k / (2 * math.pi)  # 1 % of the height a wavelength
+    envelope = np.clip((t[:, None] - x[None] / cg) / ramp, 0.0, 1.0)
+    eta = 0.015 * np.exp(-rate * x[None]) * envelope * np.cos(k * x[None] - omega * t[:, None])
+    common = dict(frequency=f, amplitude=0.01, depth=depth, zone_start=3.0 - 2 * math.pi / k)
+    result = analyse_channel(t, eta, x, ramp_time=ramp, **common)
+    # the fits are exact for this field but for the 0.01 s sampling of crests and troughs
+    assert result.decay_per_wavelength == pytest.approx(0.01, abs=1e-6)
+    assert result.wavelength == pytest.approx(2 * math.pi / k, rel=1e-6)
+    assert result.height_x == 0.75  # two wavelengths (0.78 m) out
+    assert result.height == pytest.approx(0.03 * math.exp(-rate * 0.75), rel=2e-3)
+    used = x[(x >= 2 * math.pi / k) & (x <= cg * (5.5 - ramp))]
+    mean_height = 0.03 * np.exp(-rate * used).mean()
+    assert result.stokes3 == pytest.approx(
+        2 * math.pi / stokes3_wavenumber(omega, depth, mean_height), rel=1e-3
+    )
+    with pytest.raises(ValueError, match="the train established at t = 1 s has come"):
+        analyse_channel(t[t <= 3.5], eta[t <= 3.5], x, ramp_time=ramp, **common)
+
+
+@pytest.mark.parametrize("reflection", [0.0, 0.02, 0.05])
+def test_channel_reflection_is_separated_at_the_measured_wavenumber(reflection):
+    """A 2 Hz wave 6 % longer than linear theory (as the corrected scheme's is, amplitude
+    dispersion included: README, "The method") with a reflected wave of `reflection` times
+    its amplitude: separated at the measured wavenumber, K_R comes back to 1e-3 (the
+    reflected wave's phase modulation biases the measured wavenumber by 1e-4 to 3e-4); at
+    linear theory's, as before, a wave with no reflection read 0.050, and 0.02 read 0.040."""
+    from josephine.analysis.channel import analyse_channel
+
+    f, depth = 2.0, 0.3
+    omega = 2 * math.pi * f
+    k_lin = linear_wavenumber(omega, depth)
+    k = k_lin / 1.06
+    t = np.arange(0.0, 15.0, 0.01)[:, None]
+    x = np.arange(0.25, 2.751, 0.125)[None]
+    eta = 0.015 * (np.cos(k * x - omega * t) + reflection * np.cos(k * x + omega * t + 0.7))
+    result = analyse_channel(
+        t[:, 0], eta, x[0], frequency=f, amplitude=0.01, depth=depth, zone_start=2.6
+    )
+    assert result.wavelength == pytest.approx(2 * math.pi / k, rel=5e-4)
+    assert result.reflection == pytest.approx(reflection, abs=1e-3)
+
+
 @pytest.mark.parametrize("interval, refused", [(0.01, False), (1 / 12, False), (0.5, True)])
 def test_josephine_waves_refuses_a_record_too_coarse_for_the_period(tmp_path, interval, refused):
     """The waveChannel case at 1.5 Hz (period 0.667 s) with gauge records every `interval`:
