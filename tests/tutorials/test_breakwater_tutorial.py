@@ -15,7 +15,10 @@ from josephine.io.particlefields import read_particles
 from josephine.io.timedirs import list_times
 from josephine.simulation.scene import Scene
 
-END_TIME = 4.0
+# The last period, 3.8 to 4.8 s: by then the train established at the ramp's end (2 s) has
+# come 1.6 m at c_g = 0.94 m/s, past the three gauges beyond a wavelength (1.3 m) from the
+# piston that josephineWaves analyses.
+END_TIME = 4.8
 
 
 def test_allrun_waves_over_the_breakwater(tmp_path):
@@ -23,7 +26,7 @@ def test_allrun_waves_over_the_breakwater(tmp_path):
     set_entry(case / "system/particleDict", "resolution", "10")
     set_entry(case / "system/controlDict", "endTime", f"{END_TIME:g}")
     set_entry(case / "system/controlDict", "writeInterval", "2")
-    allrun = case / "Allrun"  # the last period only: the run ends two periods after the ramp
+    allrun = case / "Allrun"  # the last period only (END_TIME)
     allrun.write_text(
         allrun.read_text().replace("josephineWaves -case .", "josephineWaves -case . -periods 1")
     )
