@@ -7,8 +7,12 @@ mode's, over the RMS of the mode's velocity at a = 0.05 h, so that a basin start
 
     python tests/validation/standing_wave_table.py 20 10 corrected deltaSPH stillCorrected
     python tests/validation/standing_wave_table.py 40 10 corrected
+    python tests/validation/standing_wave_table.py channel 20 4 paper correction0.1
 
-(arguments: particles over the depth, periods, then the cases named in CASES; run from the
+(arguments: `channel` for the basin of the wave channel's 2 Hz wave (CHANNEL_BASIN, k h =
+4.83) at a fifth of each case's amplitude, a = 0.01 h, k a = 0.048, so that the amplitude's
+own lengthening of the period, (k a)^2 / 8 in deep water (Tadjbakhsh & Keller 1960), is
+0.03 %; then particles over the depth, periods, then the cases named in CASES; run from the
 repository root, NUMBA_NUM_THREADS=1 on a shared machine).
 """
 
@@ -24,17 +28,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from test_standing_wave import (  # noqa: E402
-    C0,
+    BASIN,
+    CHANNEL_BASIN,
     CORRECTED_SCHEMES,
     DELTA_SPH_CORRECTED_SCHEMES,
-    DEPTH,
-    OMEGA,
-    PERIOD,
     RHO0,
     WAVE_SCHEMES,
     G,
-    K,
-    mode_velocity,
     period_of,
     standing_wave,
 )
@@ -47,6 +47,8 @@ CORRECTION = {**WAVE_SCHEMES, "gradientCorrection": "kernel"}
 CASES = {
     "paper": (0.05, WAVE_SCHEMES, 1.33),
     "corrected": (0.05, CORRECTED_SCHEMES, 1.33),
+    "correction0.1": (0.05, CORRECTION, 1.33),
+    "deltaSPH0.02alone": (0.05, {"densityFlux": "deltaSPH", "densityDiffusionDelta": 0.02}, 1.33),
     "deltaSPH": (0.05, {**CORRECTION, "densityFlux": "deltaSPH"}, 1.33),
     "deltaSPH0.02": (0.05, DELTA_SPH_CORRECTED_SCHEMES, 1.33),
     "deltaSPH0.01": (
@@ -69,18 +71,18 @@ CASES = {
 }
 
 
-def energies(case: Path) -> tuple[float, float, float]:
+def energies(case: Path, basin) -> tuple[float, float, float]:
     """At the last written time, in units of the energy of the mode at a = 0.05 h (its kinetic
     energy at the start): the kinetic energy, that of the velocity outside the mode, and the
     change of the total energy, kinetic + potential + Tait's internal energy, e(rho) = B
     (rho^6 / (6 rho0^7) + 1 / rho) + const (the integral of p / rho^2)."""
-    b = RHO0 * C0**2 / 7
-    unit = 0.05 * DEPTH * OMEGA / math.sinh(K * DEPTH)
+    b = RHO0 * basin.c0**2 / 7
+    unit = 0.05 * basin.depth * basin.omega / math.sinh(basin.k * basin.depth)
     totals = []
     for _, folder in (list_times(case)[0], list_times(case)[-1]):
         q = read_particles(folder)
         x, y, u, v, rho = q.y[:, 0], q.y[:, 1], q.y[:, 2], q.y[:, 3], q.y[:, 4]
-        fu, fv = mode_velocity(x, y)
+        fu, fv = basin.mode_velocity(x, y)
         w = (q.m * (fu * fu + fv * fv)).sum()
         projection = (q.m * (u * fu + v * fv)).sum() / w
         kinetic = 0.5 * (q.m * (u * u + v * v)).sum()
@@ -92,8 +94,14 @@ def energies(case: Path) -> tuple[float, float, float]:
 
 
 def main(argv: list[str]) -> None:
+    basin, scale = BASIN, 1.0
+    if argv[0] == "channel":
+        basin, scale, argv = CHANNEL_BASIN, 0.2, argv[1:]
     resolution, periods, names = int(argv[0]), int(argv[1]), argv[2:]
-    print(f"{resolution} particles over the depth, {periods} periods")
+    print(
+        f"basin {basin.length} x {basin.depth} m (k h = {basin.k * basin.depth:.3g}), "
+        f"{resolution} particles over the depth, {periods} periods"
+    )
     columns = ("kept", "period-1", "noise(T)", "noise(end)", "KE", "rest", "dE", "wall")
     widths = (6, 8, 8, 10, 5, 6, 6, 5)
     print(f"{'case':20s} " + "  ".join(f"{c:>{w}s}" for c, w in zip(columns, widths, strict=True)))
@@ -102,12 +110,19 @@ def main(argv: list[str]) -> None:
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
             times, modal, noise, t, eta = standing_wave(
-                Path(tmp) / "basin", resolution, amplitude, periods, 0.0, schemes, *numerics
+                Path(tmp) / "basin",
+                resolution,
+                scale * amplitude,
+                periods,
+                0.0,
+                schemes,
+                *numerics,
+                basin=basin,
             )
             wall = time.perf_counter() - start
-            kinetic, rest, change = energies(Path(tmp) / "basin")
-        first = min(range(len(times)), key=lambda i: abs(times[i] - PERIOD))
-        period = period_of(t, eta) / PERIOD - 1 if amplitude else float("nan")
+            kinetic, rest, change = energies(Path(tmp) / "basin", basin)
+        first = min(range(len(times)), key=lambda i: abs(times[i] - basin.period))
+        period = period_of(t, eta) / basin.period - 1 if amplitude else float("nan")
         print(
             f"{name:20s} {modal[-1]:6.4f}  {period:+8.5f}  {noise[first]:8.4f}  "
             f"{noise[-1]:10.4f}  {kinetic:5.3f}  {rest:6.3f}  {change:+6.3f}  {wall:5.0f}",
