@@ -35,8 +35,11 @@ VISCOUS_ETA2 = 0.01
 SHIFTING_LAMBDA_SURFACE = 0.4
 SHIFTING_LAMBDA_BULK = 0.9
 SHIFTING_ANTI_CLUSTERING = 0.2
-# The kernel gradient correction's blend, on the same eigenvalue: none on the surface row
-# (lambda = 0.50 on a lattice), half on the second (0.77), whole from the third (0.97) down.
+# The kernel gradient correction's blend, on the same eigenvalue: a fifth on the surface row
+# (lambda = 0.50 on a lattice), three quarters on the second (0.77), whole from the third
+# (0.97) down. It sets how stiff the surface is: a standing wave of the channel's 2 Hz
+# wavelength has its period 0.88 % long with it, 1.74 % with 0.5 to 0.97, 2.50 % short with
+# the correction whole to the surface (README, "The method").
 # Measured on the standing wave (20 particles over the depth, 10 periods): blending from 0.2
 # to 0.6 instead lets the surface rows' noise grow and loses 28 % of the amplitude.
 CORRECTION_LAMBDA_SURFACE = 0.4
