@@ -126,7 +126,7 @@ def analyse_channel(
             f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
             f"the absorbing zone at {zone_start:.3g} m"
         )
-    reached = group_velocity(omega, depth, g) * (tw[0] - ramp_time)
+    reached = group_velocity(omega, depth, g) * max(tw[0] - ramp_time, 0.0)
     if (usable & (x <= reached)).sum() < 3:
         raise ValueError(
             f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
