@@ -127,23 +127,22 @@ def analyse_channel(
             f"the absorbing zone at {zone_start:.3g} m"
         )
     reached = group_velocity(omega, depth, g) * max(tw[0] - ramp_time, 0.0)
-    if (usable & (x <= reached)).sum() < 3:
+    usable &= x <= reached
+    if usable.sum() < 3:
         raise ValueError(
             f"fewer than 3 gauges between one wavelength ({l_lin:.3g} m) from the piston and "
             f"x = {reached:.3g} m, as far as the train established at t = {ramp_time:.3g} s "
             f"has come when the periods analysed begin (t = {tw[0]:.3g} s): analyse later "
             "periods (a later -until, or run longer)"
         )
-    usable &= x <= reached
-    xs = x[usable]
-    z = np.array([harmonic(tw, ew[:, g_], omega) for g_ in np.flatnonzero(usable)])
+    used = np.flatnonzero(usable)
+    xs = x[used]
+    z = np.array([harmonic(tw, ew[:, g_], omega) for g_ in used])
     wavelength = wavelength_from_phases(xs, z)
     target = 2.0 * l_lin
-    near = np.flatnonzero(usable)[np.argmin(np.abs(xs - target))]
+    near = used[np.argmin(np.abs(xs - target))]
     height = crest_to_trough(tw, ew[:, near], frequency)
-    mean_height = np.mean(
-        [crest_to_trough(tw, ew[:, g_], frequency) for g_ in np.flatnonzero(usable)]
-    )
+    mean_height = np.mean([crest_to_trough(tw, ew[:, g_], frequency) for g_ in used])
     k3 = stokes3_wavenumber(omega, depth, float(mean_height), g)
     slope = np.polyfit(xs, np.log(np.abs(z)), 1)[0]
     decay = 1.0 - math.exp(slope * wavelength)
